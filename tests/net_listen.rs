@@ -262,25 +262,45 @@ async fn http_push_answers_200_and_delivers_the_body() {
 }
 
 #[tokio::test]
+async fn http_push_of_an_unknown_format_is_415_and_not_queued() {
+    let mut srv = Server::start(ListenLimits::default(), 64).await;
+    let mut s = TcpStream::connect(srv.addr).await.expect("connect");
+    let auth = format!("Authorization: Bearer {TOKEN}\r\n");
+    // a CSV export, then a JSON object of no known format: refused, the connection stays
+    for body in ["time,lat,lon\n1,48.1,11.5\n", r#"{"secret":1}"#] {
+        s.write_all(&post("", body, &auth)).await.expect("write");
+        let resp = read_response(&mut s).await;
+        assert!(resp.starts_with("HTTP/1.1 415 "), "{resp}");
+    }
+    let st = srv.stats();
+    assert_eq!((st.frames, st.bad_requests), (0, 2));
+    assert!(st.last_error.is_some_and(|e| e.contains("415")));
+    assert_next_is_marker(&mut srv).await;
+    srv.stop().await;
+}
+
+#[tokio::test]
 async fn http_keep_alive_serves_sequential_and_pipelined_posts() {
     let mut srv = Server::start(ListenLimits::default(), 64).await;
     let mut s = TcpStream::connect(srv.addr).await.expect("connect");
     let auth = format!("Authorization: Bearer {TOKEN}\r\n");
-    s.write_all(&post("", "first", &auth)).await.expect("write");
-    assert!(read_response(&mut s).await.starts_with("HTTP/1.1 200 OK"));
-    assert_eq!(srv.recv().await.payload, b"first");
-    s.write_all(&post("", "second", &auth))
+    s.write_all(&post("", "$first", &auth))
         .await
         .expect("write");
     assert!(read_response(&mut s).await.starts_with("HTTP/1.1 200 OK"));
-    assert_eq!(srv.recv().await.payload, b"second");
+    assert_eq!(srv.recv().await.payload, b"$first");
+    s.write_all(&post("", "$second", &auth))
+        .await
+        .expect("write");
+    assert!(read_response(&mut s).await.starts_with("HTTP/1.1 200 OK"));
+    assert_eq!(srv.recv().await.payload, b"$second");
     // Two requests in one write (pipelining): the bytes after the first body are kept.
-    let both = [post("", "third", &auth), post("", "fourth", &auth)].concat();
+    let both = [post("", "$third", &auth), post("", "$fourth", &auth)].concat();
     s.write_all(&both).await.expect("write");
     assert!(read_response(&mut s).await.starts_with("HTTP/1.1 200 OK"));
     assert!(read_response(&mut s).await.starts_with("HTTP/1.1 200 OK"));
-    assert_eq!(srv.recv().await.payload, b"third");
-    assert_eq!(srv.recv().await.payload, b"fourth");
+    assert_eq!(srv.recv().await.payload, b"$third");
+    assert_eq!(srv.recv().await.payload, b"$fourth");
     // All four on one connection.
     assert_eq!(srv.stats().connections, 1);
     srv.stop().await;
@@ -309,7 +329,7 @@ async fn oversized_or_chunked_body_is_refused_without_reading_and_server_keeps_s
     .await;
     assert!(resp.starts_with("HTTP/1.1 411 "), "{resp}");
     // Exactly at the limit is fine; the server still serves.
-    let body = "x".repeat(1024 * 1024);
+    let body = format!("${}", "x".repeat(1024 * 1024 - 1));
     let resp = raw_exchange(
         srv.addr,
         &post(&format!("?token={TOKEN}"), &body, "Connection: close\r\n"),
@@ -514,7 +534,7 @@ async fn rate_bound_drops_excess_but_keeps_the_connection() {
     let mut s = TcpStream::connect(srv.addr).await.expect("connect");
     let auth = format!("Authorization: Bearer {TOKEN}\r\n");
     for i in 0..4 {
-        s.write_all(&post("", &format!("b{i}"), &auth))
+        s.write_all(&post("", &format!("$b{i}"), &auth))
             .await
             .expect("write");
         let resp = read_response(&mut s).await;
@@ -526,7 +546,7 @@ async fn rate_bound_drops_excess_but_keeps_the_connection() {
         assert!(resp.starts_with(want), "request {i}: {resp}");
     }
     for i in 0..3 {
-        assert_eq!(srv.recv().await.payload, format!("b{i}").as_bytes());
+        assert_eq!(srv.recv().await.payload, format!("$b{i}").as_bytes());
     }
     let st = srv.stats();
     assert_eq!((st.frames, st.rate_limited), (6, 8));
@@ -586,11 +606,11 @@ async fn keep_alive_connection_closes_quietly_when_idle() {
     };
     let mut srv = Server::start(limits, 64).await;
     let mut s = TcpStream::connect(srv.addr).await.expect("connect");
-    s.write_all(&post(&format!("?token={TOKEN}"), "one", ""))
+    s.write_all(&post(&format!("?token={TOKEN}"), "$one", ""))
         .await
         .expect("write");
     assert!(read_response(&mut s).await.starts_with("HTTP/1.1 200 "));
-    assert_eq!(srv.recv().await.payload, b"one");
+    assert_eq!(srv.recv().await.payload, b"$one");
     // Idle past keep_alive_idle: closed without a response and without counting a timeout.
     assert_eq!(read_to_close(&mut s).await, "");
     let st = srv.wait_stats(|s| s.active_connections == 0).await;
@@ -635,8 +655,8 @@ async fn http_push_honours_expect_100_continue() {
     s.write_all(head.as_bytes()).await.expect("write");
     // curl waits for this before sending bodies over 1 KiB.
     assert_eq!(read_response(&mut s).await, "HTTP/1.1 100 Continue\r\n\r\n");
-    s.write_all(b"body").await.expect("write");
+    s.write_all(b"$GPS").await.expect("write");
     assert!(read_response(&mut s).await.starts_with("HTTP/1.1 200 "));
-    assert_eq!(srv.recv().await.payload, b"body");
+    assert_eq!(srv.recv().await.payload, b"$GPS");
     srv.stop().await;
 }

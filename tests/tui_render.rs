@@ -126,9 +126,15 @@ fn missing_values_print_na_at_80x24() {
     insta::assert_snapshot!("no_fix_80x24", t.backend());
     let s = screen(&t);
     assert!(!s.contains("0.0"), "a missing value printed as zero:\n{s}");
-    for expected in ["GNSS n/a", "n/a · 0.12 kWh", "fix age n/a"] {
+    // before the first fix the cards say so (no "PARKED 40 s" of nothing)
+    for expected in ["GNSS n/a", "no data", "fix age n/a", "NO FIX"] {
         assert!(s.contains(expected), "missing `{expected}`:\n{s}");
     }
+    // with a fix but no distance yet the consumption is missing, with its unit
+    let mut snap = snap;
+    snap.source.last_fix = snap.time;
+    let s = screen(&draw(80, 24, &ui, &snap));
+    assert!(s.contains("n/a Wh/km · 0.12 kWh"), "{s}");
 }
 
 #[test]

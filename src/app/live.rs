@@ -105,6 +105,14 @@ pub async fn run_live(input: LiveInput, mut opts: LiveOptions) -> anyhow::Result
         FrameSink::new(frame_tx.clone(), s, Arc::clone(&clock))
     };
 
+    // Only TCP / WebSocket clients can say "the link is down"; see `Transports`.
+    let connection_oriented = match &input {
+        LiveInput::Connect { urls } => urls.iter().all(|u| {
+            parse_source_url(u)
+                .is_ok_and(|s| !matches!(s, crate::ingest::source::SourceSpec::Udp { .. }))
+        }),
+        LiveInput::Listen { .. } | LiveInput::Replay { .. } => false,
+    };
     let (feed, address, replay_speed) = match input {
         LiveInput::Listen { bind, token } => {
             let token = match token {
@@ -187,7 +195,11 @@ pub async fn run_live(input: LiveInput, mut opts: LiveOptions) -> anyhow::Result
     let task = PipelineTask {
         pipeline,
         feed,
-        transports: address.map(|address| Transports { stats, address }),
+        transports: address.map(|address| Transports {
+            stats,
+            address,
+            connection_oriented,
+        }),
         snapshots: snap_tx,
         commands: cmd_rx,
         record,

@@ -80,6 +80,26 @@ pub struct Transports {
     pub stats: Vec<Arc<SourceStats>>,
     /// What the header shows as the source (e.g. the phone URL, or `ws://phone:8080/gps`).
     pub address: String,
+    /// Every source holds a connection whose loss means the link is down (TCP and WebSocket
+    /// clients). The listen server and UDP cannot tell: their silence shows as STALE.
+    pub connection_oriented: bool,
+}
+
+/// What the dashboard shows of the transports: up or down, and why.
+fn link_state(t: &Transports) -> (Option<bool>, Option<String>) {
+    let stats: Vec<_> = t.stats.iter().map(|s| s.snapshot()).collect();
+    let up = stats.iter().any(|s| s.connected);
+    if up {
+        (Some(true), None)
+    } else if t.connection_oriented {
+        let why = stats
+            .iter()
+            .find_map(|s| s.last_error.clone())
+            .unwrap_or_else(|| "connecting…".to_owned());
+        (Some(false), Some(why))
+    } else {
+        (None, None)
+    }
 }
 
 fn lock(s: &SharedRecorder) -> std::sync::MutexGuard<'_, RecorderStatus> {
@@ -227,6 +247,7 @@ impl PipelineTask {
         let mut dirty = true;
         let mut next_line: Option<Timestamp> = None;
         let mut rate = RateMeter::default();
+        let mut last_link = (None, None);
         // The recorder records from the start when it exists (it may not have opened the file yet).
         let mut recording_on = record.is_some();
 
@@ -256,7 +277,16 @@ impl PipelineTask {
                         }
                         Command::Pause(p) => { if let Some(r) = replay.as_mut() { r.pause(p, &pipeline) } }
                         Command::SetSpeed(s) => { if let Some(r) = replay.as_mut() { r.set_speed(s, &pipeline) } }
-                        Command::JumpForward { seconds } => { if let Some(r) = replay.as_mut() { r.jump(seconds, &pipeline) } }
+                        Command::JumpForward { seconds } => {
+                            if let Some(r) = replay.as_mut() {
+                                r.jump(seconds, &pipeline);
+                                // Paused, the pacer does not run: jump now, not on resume.
+                                if r.paused {
+                                    let n = r.push_skipped(&mut pipeline)?;
+                                    rate.count(n);
+                                }
+                            }
+                        }
                     }
                     dirty = true;
                 }
@@ -290,6 +320,14 @@ impl PipelineTask {
                     rate.roll();
                 }
                 _ = publish.tick() => {
+                    // A dropped or restored connection shows at once, not with the next frame.
+                    if let Some(t) = &transports {
+                        let now = link_state(t);
+                        if now != last_link {
+                            last_link = now;
+                            dirty = true;
+                        }
+                    }
                     // Headless: one decorated snapshot per second of data time, and only then
                     // (a snapshot takes the events: the lines must carry them all).
                     let line_due = json_lines.is_some() && line_due(&pipeline, &mut next_line);
@@ -344,11 +382,7 @@ fn decorate(
     if let Some(t) = transports {
         let stats: Vec<_> = t.stats.iter().map(|s| s.snapshot()).collect();
         snap.source.dropped = stats.iter().map(|s| s.dropped + s.rate_limited).sum();
-        snap.source.connected = Some(
-            stats
-                .iter()
-                .any(|s| s.connected || s.last_frame_time.is_some()),
-        );
+        (snap.source.connected, snap.source.offline_reason) = link_state(t);
         snap.source.address = Some(t.address.clone());
         if let Some(e) = stats.iter().find_map(|s| s.last_error.clone()) {
             snap.source.last_warning.get_or_insert(e);
@@ -464,6 +498,26 @@ impl Pacer {
     fn data_due(&self) -> Option<Timestamp> {
         let (wall, data) = self.anchor?;
         Some(data.plus_secs(wall.elapsed().as_secs_f64() * self.speed))
+    }
+
+    /// Pushes every frame up to the jump target at once (a jump while paused); returns how many.
+    fn push_skipped(&mut self, p: &mut Pipeline) -> anyhow::Result<u64> {
+        let mut n = 0;
+        while let Some(skip) = self.skip_until {
+            if self.finished || p.engine().time().is_some_and(|t| t >= skip) {
+                self.skip_until = None;
+                self.reanchor(p);
+                break;
+            }
+            let Some(frame) = self.frames.next() else {
+                p.finish();
+                self.finished = true;
+                break;
+            };
+            p.push(&frame.context("reading the replay file")?);
+            n += 1;
+        }
+        Ok(n)
     }
 
     /// Pushes the frames that are due; returns how many.

@@ -53,6 +53,10 @@ pub struct SourceHealth {
     /// Transport link state; `None` when the transport cannot tell (set by the runtime).
     #[serde(default)]
     pub connected: Option<bool>,
+    /// Why the transport is down (`connected == Some(false)`), e.g. `connect: refused`
+    /// (set by the runtime).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub offline_reason: Option<String>,
     /// Frames per second of wall time over the last few seconds (set by the runtime).
     #[serde(default)]
     pub messages_per_s: Option<f64>,

@@ -2,15 +2,13 @@
 //! A missing value prints [`NA`], never `0`.
 
 use crate::sim::sample::FixQuality;
-use crate::sim::snapshot::{Snapshot, VehicleSnapshot};
+use crate::sim::snapshot::{Event, VehicleSnapshot};
 use crate::sim::state::VehicleState;
+use crate::sim::time::format_iso8601;
 use crate::sim::units::mps_to_kmh;
 
 /// What a missing value prints (as cgps does).
 pub const NA: &str = "n/a";
-
-/// A fix older than this is shown as stale.
-pub const STALE_AFTER_S: f64 = 5.0;
 
 /// `Some(v)` formatted, or [`NA`].
 fn or_na<T>(value: Option<T>, f: impl FnOnce(T) -> String) -> String {
@@ -135,9 +133,10 @@ pub fn range_km(km: f64) -> String {
     format!("{:.0} km", km.max(0.0))
 }
 
+/// Consumption; a missing one keeps its unit (`n/a Wh/km`) so the figure reads on its own.
 #[must_use]
 pub fn wh_per_km(consumption: Option<f64>) -> String {
-    or_na(consumption, |c| format!("{c:.0} Wh/km"))
+    or_na(consumption, |c| format!("{c:.0}")) + " Wh/km"
 }
 
 #[must_use]
@@ -181,57 +180,21 @@ pub fn state_badge(v: &VehicleSnapshot) -> String {
     }
 }
 
-/// How the input link looks, derived from the health counters.
-#[derive(Copy, Clone, Debug, PartialEq)]
-pub enum Link {
-    /// Nothing received yet.
-    Waiting,
-    /// The transport reports the link down.
-    Offline,
-    /// Connected but the last fix is older than [`STALE_AFTER_S`] (age in s).
-    Stale(f64),
-    Live,
-}
-
-impl Link {
-    #[must_use]
-    pub fn of(snap: &Snapshot) -> Self {
-        if snap.source.connected == Some(false) {
-            return Link::Offline;
-        }
-        if snap.source.frames == 0 {
-            return Link::Waiting;
-        }
-        match fix_age_s(snap) {
-            Some(a) if a > STALE_AFTER_S => Link::Stale(a),
-            None => Link::Stale(f64::INFINITY),
-            Some(_) => Link::Live,
-        }
-    }
-
-    #[must_use]
-    pub fn label(self) -> String {
-        match self {
-            Link::Waiting => "WAITING".to_owned(),
-            Link::Offline => "OFFLINE".to_owned(),
-            Link::Stale(a) if a.is_finite() => format!("STALE {}", duration(a)),
-            Link::Stale(_) => "NO FIX".to_owned(),
-            Link::Live => "LIVE".to_owned(),
-        }
-    }
-}
-
-/// Data seconds since the last accepted fix.
+/// An event as the header shows it: `10:42:07 Nissan LEAF: PARKED`.
 #[must_use]
-pub fn fix_age_s(snap: &Snapshot) -> Option<f64> {
-    Some(snap.time?.seconds_since(snap.source.last_fix?))
+pub fn event_line(e: &Event, vehicles: &[VehicleSnapshot]) -> String {
+    let iso = format_iso8601(e.time);
+    let clock = iso.get(11..19).unwrap_or("");
+    let who = e
+        .vehicle
+        .and_then(|i| vehicles.get(i))
+        .map_or(String::new(), |v| format!("{}: ", v.name));
+    format!("{clock} {who}{}", e.message)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::snapshot::SourceHealth;
-    use crate::sim::time::Timestamp;
 
     #[test]
     fn power_signs() {
@@ -252,7 +215,7 @@ mod tests {
         assert_eq!(satellites(Some(9), None), "9/n/a");
         assert_eq!(fix_quality(None), "n/a");
         assert_eq!(age(None), "n/a");
-        assert_eq!(wh_per_km(None), "n/a");
+        assert_eq!(wh_per_km(None), "n/a Wh/km");
         assert_eq!(rate(None), "n/a");
     }
 
@@ -293,24 +256,5 @@ mod tests {
         v.state = VehicleState::Charging;
         v.charging_power_w = 7_400.0;
         assert_eq!(state_badge(&v), "CHARGING 7.4 kW");
-    }
-
-    #[test]
-    fn link_status() {
-        let t0 = Timestamp::from_millis(1_000_000);
-        let mut snap = Snapshot::default();
-        assert_eq!(Link::of(&snap), Link::Waiting);
-        snap.source = SourceHealth {
-            frames: 10,
-            last_fix: Some(t0),
-            ..SourceHealth::default()
-        };
-        snap.time = Some(t0.plus_secs(0.4));
-        assert_eq!(Link::of(&snap), Link::Live);
-        snap.time = Some(t0.plus_secs(12.0));
-        assert_eq!(Link::of(&snap), Link::Stale(12.0));
-        assert_eq!(Link::of(&snap).label(), "STALE 12 s");
-        snap.source.connected = Some(false);
-        assert_eq!(Link::of(&snap), Link::Offline);
     }
 }

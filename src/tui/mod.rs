@@ -7,6 +7,7 @@
 
 pub mod format;
 pub mod keymap;
+pub mod link;
 pub mod render;
 pub mod state;
 pub mod terminal;
@@ -24,9 +25,10 @@ use futures_util::{Stream, StreamExt as _};
 use ratatui::Terminal;
 use ratatui::backend::Backend;
 use tokio::sync::{mpsc, watch};
-use tokio::time::MissedTickBehavior;
+use tokio::time::{Instant, MissedTickBehavior};
 use tokio_util::sync::CancellationToken;
 
+use link::Freshness;
 pub use state::{Action, Command, UiOptions, UiState, View};
 pub use terminal::TerminalGuard;
 
@@ -35,6 +37,9 @@ use crate::sim::snapshot::Snapshot;
 /// Redraw at most this often. GNSS arrives at 1–10 Hz; 10 frames/s follows it without
 /// spending a shared laptop core on redraws.
 pub const RENDER_PERIOD: Duration = Duration::from_millis(100);
+/// Without new data the screen is still redrawn this often: the fix age counts up, a silent
+/// source turns STALE, notices expire.
+pub const HEARTBEAT: Duration = Duration::from_millis(500);
 
 /// Run the dashboard until `q`, the end of the event stream, or `cancel`.
 ///
@@ -60,14 +65,16 @@ where
     let mut events = std::pin::pin!(events);
     let mut ui = UiState::new(&opts);
     let mut snap = snapshots.borrow_and_update().clone();
+    // The newest snapshot, taken in even while frozen: freshness is about the link, not the view.
+    let mut latest = Arc::clone(&snap);
+    let mut fresh = Freshness::default();
+    fresh.observe(&latest, Instant::now());
     ui.observe(&snap);
     let mut render = tokio::time::interval(RENDER_PERIOD);
     render.set_missed_tick_behavior(MissedTickBehavior::Skip);
     let mut snapshots_open = true;
     // First frame at once, before any input is read.
-    terminal
-        .draw(|f| render::render(f, &ui, &snap))
-        .context("drawing the dashboard")?;
+    let mut last_draw = draw(terminal, &mut ui, &snap, &latest, &fresh)?;
     let mut dirty = false;
 
     loop {
@@ -83,9 +90,13 @@ where
                     Event::Key(key) => {
                         // A key acts on the newest data: a snapshot that arrived together with
                         // the key is taken in first (the select prefers input).
-                        if !ui.frozen && snapshots_open && snapshots.has_changed().unwrap_or(false) {
-                            snap = snapshots.borrow_and_update().clone();
-                            ui.observe(&snap);
+                        if snapshots_open && snapshots.has_changed().unwrap_or(false) {
+                            latest = snapshots.borrow_and_update().clone();
+                            fresh.observe(&latest, Instant::now());
+                            if !ui.frozen {
+                                snap = Arc::clone(&latest);
+                                ui.observe(&snap);
+                            }
                         }
                         let Some(action) = keymap::map(key, &ui) else { continue };
                         let was_frozen = ui.frozen;
@@ -97,7 +108,7 @@ where
                         }
                         if was_frozen && !ui.frozen {
                             // unfreezing shows the newest snapshot at once
-                            snap = snapshots.borrow_and_update().clone();
+                            snap = Arc::clone(&latest);
                             ui.observe(&snap);
                         }
                         dirty = true;
@@ -107,25 +118,25 @@ where
                 }
             }
             _ = render.tick() => {
-                if dirty {
-                    terminal
-                        .draw(|f| render::render(f, &ui, &snap))
-                        .context("drawing the dashboard")?;
+                // Ages count up and notices expire without new data: redraw now and then.
+                if dirty || last_draw.elapsed() >= HEARTBEAT {
+                    last_draw = draw(terminal, &mut ui, &snap, &latest, &fresh)?;
                     dirty = false;
                 }
             }
             changed = snapshots.changed(), if snapshots_open => {
                 if changed.is_ok() {
                     // Mark it seen either way; while frozen the view keeps its snapshot.
-                    let latest = snapshots.borrow_and_update().clone();
+                    latest = snapshots.borrow_and_update().clone();
+                    fresh.observe(&latest, Instant::now());
                     if !ui.frozen {
-                        snap = latest;
+                        snap = Arc::clone(&latest);
                         ui.observe(&snap);
                         dirty = true;
                     }
                 } else {
                     snapshots_open = false;
-                    ui.notice = Some("pipeline stopped: showing the last data".to_owned());
+                    ui.set_notice("pipeline stopped: showing the last data");
                     dirty = true;
                 }
             }
@@ -133,15 +144,36 @@ where
     }
 }
 
+/// Brings the view state up to `now` (link freshness, notice expiry) and draws one frame.
+fn draw<B>(
+    terminal: &mut Terminal<B>,
+    ui: &mut UiState,
+    snap: &Snapshot,
+    latest: &Snapshot,
+    fresh: &Freshness,
+) -> anyhow::Result<Instant>
+where
+    B: Backend,
+    B::Error: Send + Sync + 'static,
+{
+    let now = Instant::now();
+    ui.expire_notice(now);
+    ui.link = Some(fresh.view(latest, ui.replay, now));
+    terminal
+        .draw(|f| render::render(f, ui, snap))
+        .context("drawing the dashboard")?;
+    Ok(now)
+}
+
 /// Hand a command to the pipeline without waiting; failures become a notice.
 fn send(commands: &mpsc::Sender<Command>, cmd: Command, ui: &mut UiState) {
     match commands.try_send(cmd) {
         Ok(()) => {}
         Err(mpsc::error::TrySendError::Full(c)) => {
-            ui.notice = Some(format!("pipeline busy, dropped {c:?}"));
+            ui.set_notice(format!("pipeline busy, dropped {c:?}"));
         }
         Err(mpsc::error::TrySendError::Closed(_)) => {
-            ui.notice = Some("pipeline stopped: command not sent".to_owned());
+            ui.set_notice("pipeline stopped: command not sent");
         }
     }
 }

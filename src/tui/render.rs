@@ -22,6 +22,7 @@
 
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
+use ratatui::style::{Modifier, Style};
 use ratatui::text::Line;
 use ratatui::widgets::{Paragraph, Wrap};
 
@@ -61,13 +62,28 @@ pub fn render(frame: &mut Frame, ui: &UiState, snap: &Snapshot) {
             plan.cards,
         );
     }
+    // Before the first fix the model has simulated nothing: no "DRIVING 0 s" that looks real.
+    let no_data = snap.source.last_fix.is_none();
     for (i, cell) in plan.cells() {
         let card = VehicleCard {
             vehicle: &snap.vehicles[i],
             index: i,
             selected: i == ui.selected,
+            no_data,
         };
         frame.render_widget(&card, cell);
+    }
+    // Old values look old: a stale or offline source dims the GNSS line and the cards.
+    let stale = ui.link.as_ref().is_some_and(|v| v.link.is_stale());
+    if stale {
+        let dim = Style::new().add_modifier(Modifier::DIM);
+        let gnss_row = Rect {
+            y: header_area.y + 1,
+            height: 1,
+            ..header_area
+        };
+        frame.buffer_mut().set_style(gnss_row, dim);
+        frame.buffer_mut().set_style(plan.cards, dim);
     }
     if let Some(lower) = plan.lower {
         match ui.view {

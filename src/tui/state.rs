@@ -3,7 +3,15 @@
 //! The domain [`Snapshot`] is read-only here; `UiState` mirrors the few facts the keys need
 //! (vehicle count, auxiliary levels) via [`UiState::observe`]. [`UiState::apply`] is pure.
 
+use std::time::Duration;
+
+use tokio::time::Instant;
+
+use super::link::LinkView;
 use crate::sim::snapshot::Snapshot;
+
+/// A notice stays on the footer at least this long (then until the next key or notice).
+pub const NOTICE_HOLD: Duration = Duration::from_secs(4);
 
 /// Replay speed factors offered by faster / slower.
 pub const REPLAY_SPEEDS: [f64; 10] = [0.25, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0, 128.0];
@@ -122,8 +130,17 @@ pub struct UiState {
     pub frozen: bool,
     pub quit: bool,
     pub replay: Option<ReplayControl>,
-    /// One-line feedback, cleared by the next key.
+    /// One-line feedback on the footer; kept [`NOTICE_HOLD`] (see [`UiState::expire_notice`]).
     pub notice: Option<String>,
+    /// When the loop first showed `notice`.
+    pub notice_since: Option<Instant>,
+    /// The newest state change or warning of the simulation, as the header shows it (kept
+    /// until the next one: a snapshot carries only the events since the previous one).
+    pub last_event: Option<String>,
+    /// Freshness of the input as of this frame (set by the loop); `None`: from data time only.
+    pub link: Option<LinkView>,
+    /// The last accepted snapshot said a recording is being written.
+    pub recording: bool,
     pub chart_window_s: f64,
     max_aux_level: u8,
     aux: Vec<AuxLevels>,
@@ -143,6 +160,10 @@ impl UiState {
                 paused: false,
             }),
             notice: None,
+            notice_since: None,
+            last_event: None,
+            link: None,
+            recording: false,
             chart_window_s: opts.chart_window_s,
             max_aux_level: opts.max_aux_level,
             aux: Vec::new(),
@@ -157,6 +178,29 @@ impl UiState {
             cooling: v.cooling_level,
         }));
         self.selected = self.selected.min(self.aux.len().saturating_sub(1));
+        self.recording = snap.recording.is_some();
+        if let Some(e) = snap.events.last() {
+            self.last_event = Some(super::format::event_line(e, &snap.vehicles));
+        }
+    }
+
+    /// Stamp a new notice and drop one shown for [`NOTICE_HOLD`]; call before each draw.
+    pub fn expire_notice(&mut self, now: Instant) {
+        match (&self.notice, self.notice_since) {
+            (None, _) => self.notice_since = None,
+            (Some(_), None) => self.notice_since = Some(now),
+            (Some(_), Some(t)) if now.saturating_duration_since(t) >= NOTICE_HOLD => {
+                self.notice = None;
+                self.notice_since = None;
+            }
+            (Some(_), Some(_)) => {}
+        }
+    }
+
+    /// Show `text` on the footer (for at least [`NOTICE_HOLD`]).
+    pub fn set_notice(&mut self, text: impl Into<String>) {
+        self.notice = Some(text.into());
+        self.notice_since = None;
     }
 
     #[must_use]
@@ -166,7 +210,6 @@ impl UiState {
 
     /// Apply one action to the view; returns the command for the pipeline, if any.
     pub fn apply(&mut self, action: Action) -> Option<Command> {
-        self.notice = None;
         let n = self.aux.len();
         match action {
             Action::Quit => {
@@ -199,8 +242,17 @@ impl UiState {
                     vehicle: self.selected,
                 });
             }
-            Action::ToggleCharging => self.notice = Some("no vehicle to charge".to_owned()),
-            Action::ToggleRecording => return Some(Command::ToggleRecording),
+            Action::ToggleCharging => self.set_notice("no vehicle to charge"),
+            Action::ToggleRecording => {
+                self.set_notice(if self.replay.is_some() {
+                    "a replay is not recorded again"
+                } else if self.recording {
+                    "stopping the recording"
+                } else {
+                    "starting a recording"
+                });
+                return Some(Command::ToggleRecording);
+            }
             Action::TogglePause => {
                 let r = self.replay.as_mut()?;
                 r.paused = !r.paused;
@@ -214,7 +266,8 @@ impl UiState {
                     REPLAY_SPEEDS.iter().rev().copied().find(|&s| s < r.speed)
                 };
                 let Some(speed) = next else {
-                    self.notice = Some(format!("replay speed stays at ×{}", r.speed));
+                    let text = format!("replay speed stays at ×{}", r.speed);
+                    self.set_notice(text);
                     return None;
                 };
                 r.speed = speed;
@@ -222,6 +275,10 @@ impl UiState {
             }
             Action::JumpForward { seconds } => {
                 self.replay?;
+                self.set_notice(format!(
+                    "jumping {} ahead",
+                    super::format::duration(seconds)
+                ));
                 return Some(Command::JumpForward { seconds });
             }
         }

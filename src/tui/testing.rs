@@ -293,6 +293,7 @@ pub fn offline(n: usize) -> Snapshot {
     let mut s = driving(n);
     let now = s.time.unwrap_or_default();
     s.source.connected = Some(false);
+    s.source.offline_reason = Some("disconnected: closed by peer".to_owned());
     s.source.messages_per_s = None;
     s.source.last_fix = Some(now.plus_secs(-120.0));
     s.source.gaps = 1;

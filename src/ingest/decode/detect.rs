@@ -65,6 +65,39 @@ pub fn json_kind(map: &Map<String, Value>) -> JsonKind {
     JsonKind::Unknown
 }
 
+/// Does an HTTP push body look like a format we decode? JSON whose first message is of a known
+/// kind (see the module docs), or text with an NMEA sentence (`$…` / `!…`). Only a cheap gate,
+/// so a phone set to the wrong format hears it at once (`listen` answers 415); decoding still
+/// counts every bad message.
+#[must_use]
+pub fn push_body_known(body: &[u8]) -> bool {
+    let Some(start) = body
+        .iter()
+        .position(|&b| !(b == 0 || b.is_ascii_whitespace()))
+    else {
+        return false;
+    };
+    let body = &body[start..];
+    if matches!(body[0], b'{' | b'[') {
+        let Some(Ok(first)) = serde_json::Deserializer::from_slice(body)
+            .into_iter::<Value>()
+            .next()
+        else {
+            return false;
+        };
+        let known = |v: &Value| {
+            v.as_object()
+                .is_some_and(|m| json_kind(m) != JsonKind::Unknown)
+        };
+        return match &first {
+            Value::Array(items) => items.is_empty() || items.iter().any(known),
+            v => known(v),
+        };
+    }
+    body.split(|&b| b == b'\n')
+        .any(|line| matches!(line.trim_ascii_start().first(), Some(b'$' | b'!')))
+}
+
 pub(crate) fn decode_payload(
     payload: &[u8],
     ctx: &mut Ctx<'_>,
@@ -143,6 +176,7 @@ fn decode_object(v: &Value, ctx: &mut Ctx<'_>, state: &mut SourceState, out: &mu
         }
     }
 }
+
 
 fn value_kind(v: &Value) -> &'static str {
     match v {
@@ -224,5 +258,25 @@ pub(crate) fn typed<T: serde::de::DeserializeOwned>(
             ctx.reject(RejectReason::WrongType, format_args!("{what}: {e}"));
             None
         }
+    }
+}
+
+#[cfg(test)]
+mod push_body_tests {
+    use super::push_body_known;
+
+    #[test]
+    fn known_and_unknown_push_bodies() {
+        // Sensor Logger envelope, own format, NMEA, an empty Sensor Logger batch
+        assert!(push_body_known(br#"{"messageId":7,"payload":[]}"#));
+        assert!(push_body_known(br#"{"t":1,"lat":48.1,"lon":11.5}"#));
+        assert!(push_body_known(b"\r\n$GPRMC,225446,A,4916.45,N*68\r\n"));
+        assert!(push_body_known(b"[]"));
+        // not a format we decode
+        assert!(!push_body_known(b""));
+        assert!(!push_body_known(b"hello"));
+        assert!(!push_body_known(br#"{"secret":1}"#));
+        assert!(!push_body_known(b"[1,2]"));
+        assert!(!push_body_known(b"{broken"));
     }
 }

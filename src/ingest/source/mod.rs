@@ -532,6 +532,8 @@ pub(crate) async fn reconnect_forever<C, E, Fc, Fs>(
 {
     let stats = sink.stats().clone();
     let mut backoff = limits.backoff.clone();
+    // In a streak of failed attempts (only its first is a warning).
+    let mut failing = false;
     loop {
         let attempt = tokio::select! {
             () = cancel.cancelled() => return,
@@ -539,6 +541,7 @@ pub(crate) async fn reconnect_forever<C, E, Fc, Fs>(
         };
         match attempt {
             Ok(Ok(conn)) => {
+                failing = false;
                 let up_since = tokio::time::Instant::now();
                 let guard = stats.open_connection();
                 tracing::info!(source = %source_id, "connected");
@@ -555,17 +558,29 @@ pub(crate) async fn reconnect_forever<C, E, Fc, Fs>(
             }
             Ok(Err(e)) => {
                 stats.count_connect_failure();
-                tracing::debug!(source = %source_id, "connect failed: {e}");
+                connect_failed(source_id, &mut failing, &format!("connect: {e}"));
                 stats.set_error(format!("connect: {e}"));
             }
             Err(_) => {
                 stats.count_connect_failure();
+                connect_failed(source_id, &mut failing, "connect: timed out");
                 stats.set_error("connect: timed out");
             }
         }
         if !wait_or_cancel(backoff.next_delay(), cancel).await {
             return;
         }
+    }
+}
+
+/// The first failure of a streak is a warning (headless users see it on stderr at once); the
+/// retries that follow are logged at debug level.
+fn connect_failed(source_id: &SourceId, failing: &mut bool, why: &str) {
+    if *failing {
+        tracing::debug!(source = %source_id, "{why} (retrying)");
+    } else {
+        tracing::warn!(source = %source_id, "{why}; retrying with backoff");
+        *failing = true;
     }
 }
 

@@ -2,7 +2,8 @@
 //!
 //! - `GET /ws` + `Upgrade: websocket` → WebSocket; each text/binary message is one frame
 //!   (`WsText` / `WsBinary`). Source id `ws:<peer ip>:<peer port>` (one per connection).
-//! - `POST /push` → the body is one frame (`HttpBody`), answered `200 OK`; keep-alive, so
+//! - `POST /push` → the body is one frame (`HttpBody`), answered `200 OK` (`415` when it is
+//!   no format we decode, e.g. the phone app set to CSV); keep-alive, so
 //!   Sensor Logger's repeated posts reuse the connection. Source id `http:<peer ip>`
 //!   (stable across its reconnects, so decoders keep their time offset).
 //! - anything else → `404`.
@@ -502,7 +503,12 @@ async fn handle_push(
     } else {
         !head.conn_close
     };
-    let status = if conn.bucket.try_take(Instant::now()) {
+    let status = if !crate::ingest::decode::detect::push_body_known(&body) {
+        // A phone set to a format we cannot read must hear it, not get 200 for nothing.
+        stats.count_bad_request();
+        stats.set_error("POST /push: body is not JSON or NMEA of a known format (answered 415)");
+        "415 Unsupported Media Type"
+    } else if conn.bucket.try_take(Instant::now()) {
         shared.sink.push(&conn.http_id, FrameKind::HttpBody, body);
         "200 OK"
     } else {

@@ -7,8 +7,8 @@ use ratatui::widgets::{Paragraph, Widget};
 
 use super::{Segment, fit_line};
 use crate::sim::snapshot::Snapshot;
-use crate::sim::time::format_iso8601;
-use crate::tui::format::{self as fmt, Link};
+use crate::tui::format as fmt;
+use crate::tui::link::{Link, LinkView};
 use crate::tui::state::UiState;
 use crate::tui::theme;
 
@@ -35,18 +35,34 @@ impl Widget for &Header<'_> {
 impl Header<'_> {
     fn source_segments(&self) -> Vec<Segment<'static>> {
         let s = &self.snap.source;
-        let link = Link::of(self.snap);
-        let link_style = match link {
+        let view = self
+            .ui
+            .link
+            .clone()
+            .unwrap_or_else(|| LinkView::from_data(self.snap, self.ui.replay));
+        let link_style = match view.link {
             Link::Live => theme::GOOD,
-            Link::Stale(_) | Link::Waiting => theme::WARNING,
-            Link::Offline => theme::ALERT,
+            Link::Stale(_) | Link::Waiting | Link::NoFix => theme::WARNING,
+            Link::Offline(_) => theme::ALERT,
+            Link::Replay | Link::Paused | Link::Finished => theme::BOLD,
         };
-        vec![
+        let mut segs = vec![
             Segment::new(0, vec![Span::styled("evshadow", theme::BOLD)]),
             Segment::new(
                 0,
-                vec![Span::styled(format!(" {} ", link.label()), link_style)],
+                vec![Span::styled(format!(" {} ", view.link.label()), link_style)],
             ),
+        ];
+        if let Link::Offline(reason) = &view.link {
+            segs.push(Segment::new(
+                0,
+                vec![Span::styled(
+                    reason.clone().unwrap_or_else(|| "link down".into()),
+                    theme::WARNING,
+                )],
+            ));
+        }
+        segs.extend([
             Segment::new(
                 1,
                 vec![Span::raw(
@@ -61,10 +77,7 @@ impl Header<'_> {
             ),
             Segment::new(
                 1,
-                vec![Span::raw(format!(
-                    "fix age {}",
-                    fmt::age(fmt::fix_age_s(self.snap))
-                ))],
+                vec![Span::raw(format!("fix age {}", fmt::age(view.fix_age_s)))],
             ),
             Segment::new(
                 2,
@@ -73,7 +86,8 @@ impl Header<'_> {
             Segment::new(1, vec![Span::raw(format!("rejected {}", s.rejected))]),
             Segment::new(3, vec![Span::raw(format!("dropped {}", s.dropped))]),
             Segment::new(4, vec![Span::raw(format!("gaps {}", s.gaps))]),
-        ]
+        ]);
+        segs
     }
 
     fn gnss_segments(&self) -> Vec<Segment<'static>> {
@@ -152,17 +166,14 @@ impl Header<'_> {
                 vec![Span::styled(format!("⚠ {w}"), theme::WARNING)],
             ));
         }
-        if let Some(e) = self.snap.events.last() {
-            let iso = format_iso8601(e.time);
-            let clock = iso.get(11..19).unwrap_or("");
-            let who = e
-                .vehicle
-                .and_then(|i| self.snap.vehicles.get(i))
-                .map_or(String::new(), |v| format!("{}: ", v.name));
-            segs.push(Segment::new(
-                2,
-                vec![Span::raw(format!("{clock} {who}{}", e.message))],
-            ));
+        let event = self.ui.last_event.clone().or_else(|| {
+            self.snap
+                .events
+                .last()
+                .map(|e| fmt::event_line(e, &self.snap.vehicles))
+        });
+        if let Some(text) = event {
+            segs.push(Segment::new(2, vec![Span::raw(text)]));
         }
         segs
     }

@@ -40,6 +40,8 @@ pub struct VehicleCard<'a> {
     /// Position in `Snapshot::vehicles`; shown as its number (the `1`…`9` keys).
     pub index: usize,
     pub selected: bool,
+    /// No fix yet: the card says so instead of showing figures of nothing.
+    pub no_data: bool,
 }
 
 impl Widget for &VehicleCard<'_> {
@@ -67,6 +69,19 @@ impl Widget for &VehicleCard<'_> {
         }
         let inner = block.inner(area);
         block.render(area, buf);
+        if self.no_data {
+            Paragraph::new(vec![
+                Line::styled(" no data ", theme::WARNING),
+                Line::raw("waiting for a fix"),
+                Line::raw(format!(
+                    "battery {} · {}",
+                    fmt::kwh(v.battery_wh),
+                    fmt::soc_pct(v.soc)
+                )),
+            ])
+            .render(inner, buf);
+            return;
+        }
         let w = inner.width;
         let bar_w = w.saturating_sub((LABEL_W + VALUE_W + 1) as u16);
 
