@@ -55,7 +55,7 @@ pub enum Command {
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
     },
-    /// Replay a recording, a raw NMEA log, JSON lines or a Sensor Logger CSV.
+    /// Replay a recording, a raw NMEA log, JSON lines, a Sensor Logger CSV or a drive log CSV.
     Replay(ReplayArgs),
     /// Listen for a phone pushing NMEA or JSON (WebSocket /ws, HTTP POST /push).
     Listen(ListenArgs),

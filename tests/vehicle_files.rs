@@ -13,6 +13,7 @@ use evshadow::sim::vehicle::params::RoadLoad;
 /// The current EVs of `vehicles/` (the paper's four 2013-era vehicles are listed by the paper
 /// tests). Each must exist: a renamed file must not drop out of these checks silently.
 const CURRENT_EVS: &[&str] = &[
+    "bmw-i3-60ah.toml",
     "bmw-i4-edrive40.toml",
     "chevrolet-bolt-ev-2020.toml",
     "hyundai-ioniq6-long-range-rwd-18in.toml",

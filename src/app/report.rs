@@ -206,6 +206,20 @@ pub fn summary_table(s: &crate::sim::engine::RunSummary) -> String {
         src.rejected,
         src.gaps
     );
+    if src.ambient_temp_c.is_some() || src.hvac.is_some() {
+        let mut parts = Vec::new();
+        if let Some(t) = src.ambient_temp_c {
+            parts.push(format!("ambient {t:.1} °C (mean of the log)"));
+        }
+        match src.hvac {
+            Some(crate::sim::run::HvacMode::Logged) => parts.push("HVAC power as logged".into()),
+            Some(crate::sim::run::HvacMode::Model) => {
+                parts.push("HVAC power from the model (--hvac model; the log has it)".into());
+            }
+            None => {}
+        }
+        out.insert_str(out.len() - 1, &format!("{}\n", parts.join(", ")));
+    }
     let rows: Vec<Vec<String>> = s
         .vehicles
         .iter()

@@ -12,7 +12,7 @@ use super::vehicles::{LoadedVehicle, load_vehicle, vehicle_files};
 use crate::sim::charger::{ChargePolicy, ChargerSpec};
 use crate::sim::cycle::DriveCycle;
 use crate::sim::engine::{EngineConfig, VehicleSetup};
-use crate::sim::run::RunConfig;
+use crate::sim::run::{HvacMode, RunConfig};
 
 /// Live and replay default: a 75 kg driver (MODEL.md).
 pub const DRIVER_KG: f64 = 75.0;
@@ -47,6 +47,10 @@ pub struct SimOptions {
     /// Air-conditioning level for every vehicle: 0 off, 1 low, 2 medium, 3 high.
     #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u8).range(0..=3))]
     pub cooling: u8,
+    /// HVAC power: `logged` uses the heater and A/C power a drive log measured (the default
+    /// when its columns exist), `model` the vehicle model's.
+    #[arg(long, value_enum, value_name = "logged|model")]
+    pub hvac: Option<HvacChoice>,
     /// Sweep a parameter of every vehicle: KEY=V1,V2,… or KEY=FROM:TO:STEP (repeatable; the
     /// configurations are the cartesian product). Keys: battery_kwh, payload_kg, curb_mass_kg,
     /// max_power_kw, drag_coefficient, frontal_area_m2, rolling_resistance_coefficient,
@@ -81,10 +85,18 @@ impl Default for SimOptions {
             config: None,
             loaded_config: std::sync::OnceLock::new(),
             cooling: 0,
+            hvac: None,
             sweep: Vec::new(),
             sweep_file: None,
         }
     }
+}
+
+/// `--hvac` (the core's [`HvacMode`] stays free of the CLI crate).
+#[derive(Copy, Clone, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum HvacChoice {
+    Logged,
+    Model,
 }
 
 /// The vehicles a run uses when none are named: the bundled folder, else the paper's four.
@@ -144,6 +156,10 @@ impl SimOptions {
         run.charge_target = self.charge_target / 100.0;
         run.heating_level = self.heating;
         run.cooling_level = self.cooling;
+        run.hvac = match self.hvac {
+            None | Some(HvacChoice::Logged) => HvacMode::Logged,
+            Some(HvacChoice::Model) => HvacMode::Model,
+        };
         let file = self.file_config()?;
         run.thresholds = file.state;
         run.policy = match &self.charge_policy {

@@ -7,8 +7,8 @@ use std::sync::Arc;
 use super::charger::{self, ChargerSpec};
 use super::kinematics::{Kinematics, KinematicsConfig, KinematicsOutput, RejectReason};
 use super::motion::MotionInput;
-use super::run::{RunConfig, VehicleCommand, VehicleRun, VehicleSummary};
-use super::sample::Sample;
+use super::run::{HvacMode, RunConfig, VehicleCommand, VehicleRun, VehicleSummary};
+use super::sample::{ClimateSample, Sample};
 use super::snapshot::{Event, MotionView, Snapshot, SourceHealth, VehicleSnapshot};
 use super::time::Timestamp;
 use super::vehicle::{StepContext, Vehicle, VehicleModel, VehicleParams};
@@ -94,6 +94,13 @@ pub struct SourceSummary {
     pub distance_km: f64,
     pub duration_s: f64,
     pub gaps: u64,
+    /// Mean of the logged ambient temperatures (°C); absent when the data has none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ambient_temp_c: Option<f64>,
+    /// Where HVAC power came from when the data logged one: `logged` or `model` (`--hvac`);
+    /// absent when the data has none (the model's levels, as always).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hvac: Option<HvacMode>,
 }
 
 /// The charger at `place`, if any (a free function so it can borrow `chargers` while the runs
@@ -167,6 +174,10 @@ pub struct Engine {
     speed_recent: Recent,
     power_recent: Vec<Recent>,
     soc_all: Vec<Decimated>,
+    /// Σ and count of ambient temperatures logged (°C), for the summary's mean.
+    ambient: (f64, u64),
+    /// The data carried a measured HVAC power.
+    hvac_logged: bool,
 }
 
 impl Engine {
@@ -205,6 +216,8 @@ impl Engine {
                 };
                 n
             ],
+            ambient: (0.0, 0),
+            hvac_logged: false,
         }
     }
 
@@ -262,6 +275,10 @@ impl Engine {
                     sky.satellites_visible.or(self.motion.satellites_visible);
                 self.motion.satellites_used = sky.satellites_used.or(self.motion.satellites_used);
                 self.motion.hdop = sky.hdop.or(self.motion.hdop);
+                return;
+            }
+            Sample::Climate(c) => {
+                self.on_climate(c);
                 return;
             }
             Sample::Pressure(_) => {}
@@ -331,6 +348,22 @@ impl Engine {
         self.motion.accel_mps2 = now.accel_mps2;
         self.motion.grade_pct = now.grade_pct;
         self.motion.altitude_m = now.altitude_m;
+    }
+
+    /// A drive log's climate row: ambient temperature for the views, measured HVAC power for
+    /// every vehicle (each decides by its [`super::run::HvacMode`]).
+    fn on_climate(&mut self, c: &ClimateSample) {
+        if let Some(t) = c.ambient_temp_c.filter(|t| t.is_finite()) {
+            self.motion.ambient_temp_c = Some(t);
+            self.ambient.0 += t;
+            self.ambient.1 += 1;
+        }
+        if let Some(p) = c.hvac_power_w() {
+            self.hvac_logged = true;
+            for run in &mut self.runs {
+                run.set_logged_hvac(p);
+            }
+        }
     }
 
     fn advance_time(&mut self, t: Timestamp) {
@@ -429,6 +462,15 @@ impl Engine {
                 distance_km: self.motion.distance_m / 1000.0,
                 duration_s: self.motion.elapsed_s,
                 gaps: self.health.gaps,
+                ambient_temp_c: (self.ambient.1 > 0)
+                    .then(|| self.ambient.0 / self.ambient.1 as f64),
+                hvac: self.hvac_logged.then(|| {
+                    if self.runs.iter().any(VehicleRun::hvac_logged) {
+                        HvacMode::Logged
+                    } else {
+                        HvacMode::Model
+                    }
+                }),
             },
             vehicles: self.runs.iter().map(VehicleRun::summary).collect(),
         }

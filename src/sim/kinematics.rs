@@ -338,7 +338,7 @@ impl Kinematics {
         match sample {
             Sample::Fix(fix) => self.push_fix(fix),
             Sample::Pressure(p) => self.push_pressure(p),
-            Sample::Sky(_) => KinematicsOutput::default(),
+            Sample::Sky(_) | Sample::Climate(_) => KinematicsOutput::default(),
         }
     }
 

@@ -7,7 +7,8 @@
 //!   vehicle *started* standing (the dwell is parked time; the "PARKED" event carries that
 //!   time), Driving begins when it started moving; a data gap is parked from its start.
 //! - **Auxiliaries** draw power only while the car is on (Driving, Depleted): base load plus
-//!   the heating and cooling levels. Parked and Charging draw 0 W (pre-conditioning is out of
+//!   the heating and cooling levels, or instead of the levels the HVAC power a drive log
+//!   measured ([`HvacMode::Logged`], the default when the data has it). Parked and Charging draw 0 W (pre-conditioning is out of
 //!   scope). While Parked the model is stepped only for steps above the standing threshold
 //!   (the car pulling out before the un-park dwell is up), with auxiliaries off.
 //! - **Charging** happens only while standing; its supply is the charger at the place, else
@@ -55,6 +56,20 @@ pub struct RunConfig {
     /// Initial auxiliary levels (0..=3: off, low, medium, high).
     pub heating_level: u8,
     pub cooling_level: u8,
+    /// Whose HVAC power counts when the data logged one (`--hvac`).
+    pub hvac: HvacMode,
+}
+
+/// Where the HVAC (cabin heating and air conditioning) power comes from.
+#[derive(Copy, Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HvacMode {
+    /// The measured power when the data has it (drive logs with `heating_power_kw` /
+    /// `aircon_power_kw`), else the model's: traction physics can then be judged on its own.
+    #[default]
+    Logged,
+    /// The model's HVAC power, whatever the data logged.
+    Model,
 }
 
 impl RunConfig {
@@ -71,6 +86,7 @@ impl RunConfig {
             range: RangeParams::default(),
             heating_level: 0,
             cooling_level: 0,
+            hvac: HvacMode::default(),
         }
     }
 }
@@ -222,6 +238,10 @@ pub struct VehicleRun {
     cooling_levels_w: [f64; 4],
     heating_level: u8,
     cooling_level: u8,
+    hvac_mode: HvacMode,
+    /// The latest measured HVAC power (W) when the data logs it and the mode takes it: it
+    /// replaces the heating and cooling levels.
+    logged_hvac_w: Option<f64>,
     aux_on_w: f64,
     thresholds: Thresholds,
     policy: Option<ChargePolicy>,
@@ -284,6 +304,8 @@ impl VehicleRun {
             cooling_levels_w: a.cooling_levels_w,
             heating_level: cfg.heating_level.min(3),
             cooling_level: cfg.cooling_level.min(3),
+            hvac_mode: cfg.hvac,
+            logged_hvac_w: None,
             aux_on_w: 0.0,
             thresholds: cfg.thresholds,
             policy: cfg.policy,
@@ -320,9 +342,26 @@ impl VehicleRun {
     }
 
     fn update_aux(&mut self) {
-        self.aux_on_w = self.aux_base_w
-            + self.heating_levels_w[usize::from(self.heating_level)]
-            + self.cooling_levels_w[usize::from(self.cooling_level)];
+        let hvac_w = self.logged_hvac_w.unwrap_or_else(|| {
+            self.heating_levels_w[usize::from(self.heating_level)]
+                + self.cooling_levels_w[usize::from(self.cooling_level)]
+        });
+        self.aux_on_w = self.aux_base_w + hvac_w;
+    }
+
+    /// The HVAC power the data measured (W, heating + air conditioning), held until the next
+    /// value. Ignored with [`HvacMode::Model`]. Non-finite or negative values are ignored.
+    pub fn set_logged_hvac(&mut self, power_w: f64) {
+        if self.hvac_mode == HvacMode::Logged && power_w.is_finite() && power_w >= 0.0 {
+            self.logged_hvac_w = Some(power_w);
+            self.update_aux();
+        }
+    }
+
+    /// True once a measured HVAC power replaced the model's.
+    #[must_use]
+    pub fn hvac_logged(&self) -> bool {
+        self.logged_hvac_w.is_some()
     }
 
     /// The first time the run sees starts the clock.

@@ -79,12 +79,36 @@ pub struct SkySample {
     pub pdop: Option<f64>,
 }
 
+/// What a vehicle logger measured besides motion (OBD/CAN drive logs): outside temperature
+/// and the climate system's electrical power. Each value is `None` when not logged.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ClimateSample {
+    pub time: Timestamp,
+    pub ambient_temp_c: Option<f64>,
+    /// Electrical power of the cabin heater (all heating devices), W.
+    pub heating_power_w: Option<f64>,
+    /// Electrical power of the air-conditioning compressor, W.
+    pub aircon_power_w: Option<f64>,
+}
+
+impl ClimateSample {
+    /// Measured HVAC power (heating + air conditioning), W; `None` when neither was logged.
+    #[must_use]
+    pub fn hvac_power_w(&self) -> Option<f64> {
+        match (self.heating_power_w, self.aircon_power_w) {
+            (None, None) => None,
+            (h, c) => Some(h.unwrap_or(0.0) + c.unwrap_or(0.0)),
+        }
+    }
+}
+
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum Sample {
     Fix(GpsFix),
     Pressure(PressureSample),
     Sky(SkySample),
+    Climate(ClimateSample),
 }
 
 impl Sample {
@@ -94,6 +118,7 @@ impl Sample {
             Sample::Fix(f) => f.time,
             Sample::Pressure(p) => p.time,
             Sample::Sky(s) => s.time,
+            Sample::Climate(c) => c.time,
         }
     }
 }

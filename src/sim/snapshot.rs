@@ -75,6 +75,9 @@ pub struct MotionView {
     pub satellites_used: Option<u32>,
     pub satellites_visible: Option<u32>,
     pub hdop: Option<f64>,
+    /// Outside temperature a drive log reports, °C.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ambient_temp_c: Option<f64>,
     pub distance_m: f64,
     pub elapsed_s: f64,
 }

@@ -191,6 +191,7 @@ pub fn driving(n: usize) -> Snapshot {
             satellites_used: Some(9),
             satellites_visible: Some(14),
             hdop: Some(0.9),
+            ambient_temp_c: None,
             distance_m: 31_240.0,
             elapsed_s: DRIVE_S as f64,
         },

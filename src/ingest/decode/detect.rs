@@ -3,6 +3,7 @@
 //! | first byte (after blanks/NULs) | then |
 //! |---|---|
 //! | `{` or `[` | JSON: every value in the frame (JSON lines work too), see [`json_kind`] |
+//! | a `time_s,…,speed_kmh,…` header, and every line after it | drive log CSV ([`super::drive_log`]) |
 //! | anything else | NMEA text, line by line ([`super::nmea`]) |
 //!
 //! JSON message → format, first rule that matches:
@@ -19,7 +20,9 @@
 
 use serde_json::{Map, Value};
 
-use super::{Ctx, Excerpt, IgnoreReason, RejectReason, SourceState, gpsd, own, phone_json};
+use super::{
+    Ctx, Excerpt, IgnoreReason, RejectReason, SourceState, drive_log, gpsd, own, phone_json,
+};
 use crate::sim::sample::Sample;
 use crate::sim::time::Timestamp;
 
@@ -110,8 +113,18 @@ pub(crate) fn decode_payload(
     match start.map(|i| payload[i]) {
         None => ctx.ignore(IgnoreReason::Blank),
         Some(b'{' | b'[') => decode_json(payload, ctx, state, out),
+        Some(b) if b != b'$' && is_drive_log(payload, state) => {
+            drive_log::decode_line(payload, ctx, &mut state.drive_log, out);
+        }
         Some(_) => state.nmea.push_text(payload, ctx, out),
     }
+}
+
+/// A line of a drive log: its header, or any line after one on the same source.
+fn is_drive_log(payload: &[u8], state: &SourceState) -> bool {
+    state.drive_log.is_some()
+        || (drive_log::looks_like_header(payload)
+            && drive_log::DriveLogState::from_header(payload).is_some())
 }
 
 fn decode_json(payload: &[u8], ctx: &mut Ctx<'_>, state: &mut SourceState, out: &mut Vec<Sample>) {

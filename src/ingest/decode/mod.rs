@@ -8,7 +8,8 @@
 //! - NMEA 0183 text ([`nmea`]), also wrapped as `GnssLogger` `NMEA,$…,<ms>` lines;
 //! - `SensorServer` / `SensaGram` GPS and sensor JSON, Sensor Logger push envelopes ([`phone_json`]);
 //! - gpsd JSON `TPV` / `SKY` ([`gpsd`]);
-//! - evshadow's own JSON line format ([`own`], `docs/own-format.md`).
+//! - evshadow's own JSON line format ([`own`], `docs/own-format.md`);
+//! - vehicle loggers' CSV drive logs (`time_s,speed_kmh,…`, [`drive_log`]).
 //!
 //! Time: GNSS UTC and phone epoch times are absolute and used as they are. Phone sensor
 //! timestamps (ns since boot) are mapped onto the frame's `t_recv` base with a per-source
@@ -16,6 +17,7 @@
 
 mod clock;
 pub mod detect;
+pub mod drive_log;
 pub mod gpsd;
 pub mod iso;
 pub mod nmea;
@@ -62,7 +64,8 @@ pub struct Decoders {
 pub(crate) struct SourceState {
     pub(crate) nmea: nmea::NmeaState,
     pub(crate) clock: clock::DeviceClock,
-    recent: [Recent; 3],
+    recent: [Recent; 4],
+    pub(crate) drive_log: Option<drive_log::DriveLogState>,
 }
 
 /// Recent sample times of one kind from one source (a small ring).
@@ -270,6 +273,7 @@ impl Decoders {
                 Sample::Fix(_) => 0,
                 Sample::Pressure(_) => 1,
                 Sample::Sky(_) => 2,
+                Sample::Climate(_) => 3,
             };
             let recent = &mut state.recent[kind];
             if recent.is_duplicate(t) {
@@ -291,9 +295,13 @@ impl Decoders {
                     c.pressures += 1;
                     total.pressures += 1;
                 }
-                _ => {
+                2 => {
                     c.skies += 1;
                     total.skies += 1;
+                }
+                _ => {
+                    c.climates += 1;
+                    total.climates += 1;
                 }
             }
             out.swap(k, j);

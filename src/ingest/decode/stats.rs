@@ -153,10 +153,12 @@ pub enum Format {
     Gpsd,
     /// evshadow's own JSON line format (`docs/own-format.md`).
     Evshadow,
+    /// A vehicle logger's CSV (`time_s,speed_kmh,…`, see [`super::drive_log`]).
+    DriveLogCsv,
 }
 
 impl Format {
-    pub const ALL: [Format; 8] = [
+    pub const ALL: [Format; 9] = [
         Format::Nmea,
         Format::GnssLogger,
         Format::SensorServerGps,
@@ -165,6 +167,7 @@ impl Format {
         Format::SensorLogger,
         Format::Gpsd,
         Format::Evshadow,
+        Format::DriveLogCsv,
     ];
 
     /// Human-readable name, for `SourceHealth::format`.
@@ -179,6 +182,7 @@ impl Format {
             Format::SensorLogger => "Sensor Logger JSON",
             Format::Gpsd => "gpsd JSON",
             Format::Evshadow => "evshadow JSON",
+            Format::DriveLogCsv => "drive log CSV",
         }
     }
 
@@ -205,6 +209,8 @@ pub struct Counters {
     pub fixes: u64,
     pub pressures: u64,
     pub skies: u64,
+    /// Climate samples (ambient temperature, HVAC power) from drive logs.
+    pub climates: u64,
     /// Samples dropped because the same source already gave one within
     /// [`super::DUPLICATE_WINDOW_US`] of the same kind (Sensor Logger duplicates, re-sent batches).
     pub duplicates: u64,

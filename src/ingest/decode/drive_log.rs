@@ -1,0 +1,253 @@
+//! Vehicle loggers' CSV drive logs (OBD/CAN loggers, research data sets): one row per sample,
+//! columns found by header name, so order is free and extra columns are ignored.
+//!
+//! | column | unit | |
+//! |---|---|---|
+//! | `time_s` | s | **required**, rising; relative or epoch seconds |
+//! | `speed_kmh` | km/h | **required**: the vehicle's own speed |
+//! | `elevation_m` | m | road or GNSS elevation (grade comes from it through the kinematics) |
+//! | `latitude`, `longitude` | degrees WGS84 | position (chargers, map) |
+//! | `ambient_temp_c` | °C | outside temperature |
+//! | `heating_power_kw`, `aircon_power_kw` | kW | measured electrical power of heater and A/C |
+//!
+//! The header is recognised by `time_s` and `speed_kmh` among its cells; every later line of
+//! the same source is a row. An empty cell is a value not logged. A row whose time or speed is
+//! missing or bad is rejected (counted, with the row number and the column in the message); a
+//! bad optional cell is rejected on its own and the rest of the row is used.
+//!
+//! Each row gives a [`GpsFix`] (speed, elevation, position) and, when the row has any of the
+//! climate columns, a [`ClimateSample`] just after it: the row's HVAC power is then the
+//! auxiliary load of the step that *starts* at the row (rows of per-second loggers hold the
+//! mean over the following second).
+
+use super::{Ctx, Excerpt, Format, IgnoreReason, RejectReason};
+use crate::sim::sample::{ClimateSample, GpsFix, Sample};
+use crate::sim::time::Timestamp;
+
+/// Column positions of one drive log (from its header).
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct DriveLogState {
+    time_s: usize,
+    speed_kmh: usize,
+    elevation_m: Option<usize>,
+    latitude: Option<usize>,
+    longitude: Option<usize>,
+    ambient_temp_c: Option<usize>,
+    heating_power_kw: Option<usize>,
+    aircon_power_kw: Option<usize>,
+    /// Data rows seen since the header (for messages).
+    rows: u64,
+}
+
+/// Physical bounds of the optional columns: a value outside is a logger fault, not data.
+const ELEVATION_RANGE_M: std::ops::RangeInclusive<f64> = -500.0..=9000.0;
+const AMBIENT_RANGE_C: std::ops::RangeInclusive<f64> = -60.0..=70.0;
+/// A car's heater or A/C draws at most ~10 kW; 50 kW leaves room for buses and trucks.
+const HVAC_RANGE_KW: std::ops::RangeInclusive<f64> = 0.0..=50.0;
+/// Faster than any road vehicle; the kinematics apply the tighter configured limit.
+const SPEED_RANGE_KMH: std::ops::RangeInclusive<f64> = 0.0..=500.0;
+/// ±10¹⁰ s (317 years): relative times and epoch seconds both fit.
+const TIME_LIMIT_S: f64 = 1e10;
+
+fn cells(line: &[u8]) -> Option<csv::StringRecord> {
+    csv::ReaderBuilder::new()
+        .has_headers(false)
+        .trim(csv::Trim::All)
+        .flexible(true)
+        .from_reader(line)
+        .records()
+        .next()?
+        .ok()
+}
+
+impl DriveLogState {
+    /// The columns of a header line, if it is a drive log header.
+    #[must_use]
+    pub fn from_header(line: &[u8]) -> Option<Self> {
+        let rec = cells(line)?;
+        let find = |name: &str| rec.iter().position(|c| c == name);
+        Some(DriveLogState {
+            time_s: find("time_s")?,
+            speed_kmh: find("speed_kmh")?,
+            elevation_m: find("elevation_m"),
+            latitude: find("latitude"),
+            longitude: find("longitude"),
+            ambient_temp_c: find("ambient_temp_c"),
+            heating_power_kw: find("heating_power_kw"),
+            aircon_power_kw: find("aircon_power_kw"),
+            rows: 0,
+        })
+    }
+
+    /// True when the log has a measured HVAC power column.
+    #[must_use]
+    pub fn has_hvac(&self) -> bool {
+        self.heating_power_kw.is_some() || self.aircon_power_kw.is_some()
+    }
+}
+
+/// Cheap pre-check before a CSV parse: a header names `time_s` and `speed_kmh`.
+pub(crate) fn looks_like_header(payload: &[u8]) -> bool {
+    let has = |needle: &[u8]| payload.windows(needle.len()).any(|w| w == needle);
+    payload.len() < 4096 && has(b"time_s") && has(b"speed_kmh")
+}
+
+/// One line of a source whose drive log header was seen (or the header itself).
+pub(crate) fn decode_line(
+    payload: &[u8],
+    ctx: &mut Ctx<'_>,
+    state: &mut Option<DriveLogState>,
+    out: &mut Vec<Sample>,
+) {
+    ctx.format(Format::DriveLogCsv);
+    if looks_like_header(payload)
+        && let Some(cols) = DriveLogState::from_header(payload)
+    {
+        // A header again (concatenated logs): the new column order holds from here.
+        *state = Some(cols);
+        ctx.ignore(IgnoreReason::Comment);
+        return;
+    }
+    let Some(cols) = state.as_mut() else {
+        return;
+    };
+    cols.rows += 1;
+    let row = cols.rows;
+    let Some(rec) = cells(payload) else {
+        ctx.reject(
+            RejectReason::Malformed,
+            format_args!("drive log row {row}: not CSV: {}", Excerpt(payload)),
+        );
+        return;
+    };
+    let required = |ctx: &mut Ctx<'_>, i: usize, name: &str| -> Option<f64> {
+        match number(rec.get(i)) {
+            Cell::Value(v) => Some(v),
+            Cell::Empty => {
+                let reason = if name == "time_s" {
+                    RejectReason::MissingTime
+                } else {
+                    RejectReason::Malformed
+                };
+                ctx.reject(reason, format_args!("drive log row {row}: {name} is empty"));
+                None
+            }
+            Cell::Bad(r, text) => {
+                ctx.reject(r, format_args!("drive log row {row}: {name} `{text}`"));
+                None
+            }
+        }
+    };
+    let Some(time_s) = required(ctx, cols.time_s, "time_s") else {
+        return;
+    };
+    let Some(speed_kmh) = required(ctx, cols.speed_kmh, "speed_kmh") else {
+        return;
+    };
+    if time_s.abs() >= TIME_LIMIT_S {
+        ctx.reject(
+            RejectReason::OutOfRange,
+            format_args!("drive log row {row}: time_s {time_s} beyond ±1e10 s"),
+        );
+        return;
+    }
+    if !SPEED_RANGE_KMH.contains(&speed_kmh) {
+        ctx.reject(
+            RejectReason::OutOfRange,
+            format_args!("drive log row {row}: speed_kmh {speed_kmh} outside 0–500 km/h"),
+        );
+        return;
+    }
+    let optional = |ctx: &mut Ctx<'_>,
+                    i: Option<usize>,
+                    name: &str,
+                    range: std::ops::RangeInclusive<f64>|
+     -> Option<f64> {
+        let (r, detail) = match number(rec.get(i?)) {
+            Cell::Empty => return None,
+            Cell::Value(v) if range.contains(&v) => return Some(v),
+            Cell::Value(v) => (
+                RejectReason::OutOfRange,
+                format!(
+                    "{v} outside {}…{}",
+                    range.start().round(),
+                    range.end().round()
+                ),
+            ),
+            Cell::Bad(r, text) => (r, format!("`{text}`")),
+        };
+        ctx.reject(
+            r,
+            format_args!("drive log row {row}: {name} {detail} (value not used, row kept)"),
+        );
+        None
+    };
+    let elevation_m = optional(ctx, cols.elevation_m, "elevation_m", ELEVATION_RANGE_M);
+    let lat = optional(ctx, cols.latitude, "latitude", -90.0..=90.0);
+    let lon = optional(ctx, cols.longitude, "longitude", -180.0..=180.0);
+    let ambient_temp_c = optional(ctx, cols.ambient_temp_c, "ambient_temp_c", AMBIENT_RANGE_C);
+    let heating_kw = optional(
+        ctx,
+        cols.heating_power_kw,
+        "heating_power_kw",
+        HVAC_RANGE_KW,
+    );
+    let aircon_kw = optional(ctx, cols.aircon_power_kw, "aircon_power_kw", HVAC_RANGE_KW);
+    let time = Timestamp::from_micros((time_s * 1e6).round() as i64);
+    // A position needs both halves; (0, 0) is a logger's "no position".
+    let (lat_deg, lon_deg) = match (lat, lon) {
+        (Some(a), Some(b)) if !(a == 0.0 && b == 0.0) => (Some(a), Some(b)),
+        _ => (None, None),
+    };
+    out.push(Sample::Fix(GpsFix {
+        time,
+        lat_deg,
+        lon_deg,
+        altitude_m: elevation_m,
+        // Loggers rarely say; road elevation from GPS/maps is above sea level.
+        altitude_datum: None,
+        speed_mps: Some(speed_kmh / 3.6),
+        ..GpsFix::default()
+    }));
+    if ambient_temp_c.is_some() || heating_kw.is_some() || aircon_kw.is_some() {
+        out.push(Sample::Climate(ClimateSample {
+            time,
+            ambient_temp_c,
+            heating_power_w: heating_kw.map(|p| p * 1000.0),
+            aircon_power_w: aircon_kw.map(|p| p * 1000.0),
+        }));
+    }
+    ctx.message_ok();
+}
+
+enum Cell<'a> {
+    Empty,
+    Value(f64),
+    Bad(RejectReason, &'a str),
+}
+
+fn number(cell: Option<&str>) -> Cell<'_> {
+    match cell {
+        None | Some("") => Cell::Empty,
+        Some(text) => match text.parse::<f64>() {
+            Ok(v) if v.is_finite() => Cell::Value(v),
+            Ok(_) => Cell::Bad(RejectReason::NonFinite, text),
+            Err(_) => Cell::Bad(RejectReason::Malformed, text),
+        },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn header_by_name_any_order() {
+        let s = DriveLogState::from_header(b"speed_kmh, foo ,time_s,aircon_power_kw").unwrap();
+        assert_eq!((s.time_s, s.speed_kmh), (2, 0));
+        assert_eq!(s.aircon_power_kw, Some(3));
+        assert!(s.has_hvac());
+        assert!(DriveLogState::from_header(b"time,speed_kmh").is_none());
+        assert!(!looks_like_header(b"1,2,3"));
+    }
+}

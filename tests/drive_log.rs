@@ -1,0 +1,201 @@
+//! `evshadow replay LOG.csv`: vehicle loggers' drive logs (time_s, speed_kmh, optional
+//! elevation, position, ambient temperature and measured HVAC power), headless, as a user
+//! runs it. Expected numbers are hand calculations from the synthetic logs written here.
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::process::Command;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn write_log(name: &str, text: &str) -> PathBuf {
+    let p = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+/// `replay FILE --headless --format json` with the i3 and a 100 kg payload; the parsed summary.
+fn replay_json(file: &std::path::Path, extra: &[&str]) -> serde_json::Value {
+    let out = Command::new(env!("CARGO_BIN_EXE_evshadow"))
+        .current_dir(root())
+        .arg("replay")
+        .arg(file)
+        .args(["--headless", "--format", "json"])
+        .args([
+            "--vehicle",
+            "vehicles/bmw-i3-60ah.toml",
+            "--payload-kg",
+            "100",
+        ])
+        .args(extra)
+        .env_remove("EVSHADOW_CONFIG")
+        .env(
+            "XDG_CONFIG_HOME",
+            std::env::temp_dir().join("evshadow-no-config"),
+        )
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+/// 100 s at a constant 36 km/h, one row per second, the heater drawing a constant power.
+fn constant_log(extra_header: &str, extra_cell: &str) -> String {
+    let mut s = format!("time_s,speed_kmh,elevation_m{extra_header}\n");
+    for t in 0..=100 {
+        let _ = writeln!(s, "{t},36.0,500{extra_cell}");
+    }
+    s
+}
+
+/// The i3 file's `[auxiliaries] base_w`.
+const I3_BASE_W: f64 = 440.0;
+
+#[test]
+fn logged_hvac_power_replaces_the_model_and_model_mode_ignores_it() {
+    let log = write_log(
+        "hvac.csv",
+        &constant_log(
+            ",heating_power_kw,aircon_power_kw,ambient_temp_c",
+            ",1.5,0.5,4",
+        ),
+    );
+    let logged = replay_json(&log, &[]);
+    let v = &logged["vehicles"][0];
+    // 100 one-second steps, all driving: (440 W + 1500 W + 500 W) · 100 s / 3600 = 67.78 Wh (hand).
+    let aux = v["aux_wh"].as_f64().unwrap();
+    assert!(
+        (aux - (I3_BASE_W + 2000.0) * 100.0 / 3600.0).abs() < 0.01,
+        "{aux}"
+    );
+    assert_eq!(logged["source"]["hvac"], "logged");
+    assert_eq!(logged["source"]["ambient_temp_c"], 4.0);
+    // 1 km in 100 s (hand: 10 m/s · 100 s).
+    assert!((logged["source"]["distance_km"].as_f64().unwrap() - 1.0).abs() < 1e-6);
+
+    // --hvac model with heating level 0: only the base load, 440 W · 100 s = 12.22 Wh (hand).
+    let model = replay_json(&log, &["--hvac", "model"]);
+    let aux = model["vehicles"][0]["aux_wh"].as_f64().unwrap();
+    assert!((aux - I3_BASE_W * 100.0 / 3600.0).abs() < 0.01, "{aux}");
+    assert_eq!(model["source"]["hvac"], "model");
+    // …and the model's own heating level then counts: level 1 of the i3 = 1000 W.
+    let model1 = replay_json(&log, &["--hvac", "model", "--heating", "1"]);
+    let aux = model1["vehicles"][0]["aux_wh"].as_f64().unwrap();
+    assert!(
+        (aux - (I3_BASE_W + 1000.0) * 100.0 / 3600.0).abs() < 0.01,
+        "{aux}"
+    );
+    // The explicit `--hvac logged` is the default.
+    let explicit = replay_json(&log, &["--hvac", "logged"]);
+    assert_eq!(
+        explicit["vehicles"][0]["aux_wh"],
+        logged["vehicles"][0]["aux_wh"]
+    );
+}
+
+#[test]
+fn a_log_without_hvac_columns_uses_the_model_and_says_nothing_about_hvac() {
+    let log = write_log("plain.csv", &constant_log("", ""));
+    let doc = replay_json(&log, &["--heating", "2"]);
+    // Level 2 of the i3 = 2500 W: (440 + 2500) · 100 / 3600 = 81.67 Wh (hand).
+    let aux = doc["vehicles"][0]["aux_wh"].as_f64().unwrap();
+    assert!(
+        (aux - (I3_BASE_W + 2500.0) * 100.0 / 3600.0).abs() < 0.01,
+        "{aux}"
+    );
+    assert!(doc["source"].get("hvac").is_none());
+    assert!(doc["source"].get("ambient_temp_c").is_none());
+}
+
+#[test]
+fn columns_are_found_by_name_in_any_order_and_extra_columns_are_ignored() {
+    let mut s = String::from("soc_pct,speed_kmh,note,time_s\n");
+    for t in 0..=60 {
+        let _ = writeln!(s, "80,72,\"a, quoted\",{t}");
+    }
+    let doc = replay_json(&write_log("order.csv", &s), &[]);
+    // 20 m/s for 60 s = 1.2 km (hand).
+    assert!((doc["source"]["distance_km"].as_f64().unwrap() - 1.2).abs() < 1e-6);
+    assert_eq!(doc["source"]["rejected"], 0);
+    assert_eq!(doc["source"]["fixes"], 61);
+}
+
+#[test]
+fn bad_rows_are_counted_with_reasons_and_the_rest_is_used() {
+    let mut s = String::from("time_s,speed_kmh,elevation_m,ambient_temp_c\n");
+    for t in 0..=100 {
+        let row = match t {
+            10 => "10,abc,500,5".to_owned(),      // bad speed: row rejected
+            20 => ",36,500,5".to_owned(),         // no time: row rejected
+            30 => "30,36,high,5".to_owned(),      // bad elevation: value rejected, row kept
+            40 => "40,-3,500,5".to_owned(),       // negative speed: row rejected
+            50 => "50,36,500,900".to_owned(),     // absurd temperature: value rejected, row kept
+            60 => "60,36,500,5,extra".to_owned(), // an extra cell is ignored
+            70 => "70,NaN,500,5".to_owned(),      // non-finite speed: row rejected
+            _ => format!("{t},36,500,5"),
+        };
+        s.push_str(&row);
+        s.push('\n');
+    }
+    let doc = replay_json(&write_log("bad.csv", &s), &[]);
+    // 101 rows − 4 rejected rows = 97 fixes; 6 rejections in all (4 rows + 2 cells).
+    assert_eq!(doc["source"]["fixes"], 97);
+    assert_eq!(doc["source"]["rejected"], 6);
+    // The drive still covers its whole time at 10 m/s: 1.0 km (hand; missing rows are 2 s steps).
+    assert!((doc["source"]["distance_km"].as_f64().unwrap() - 1.0).abs() < 1e-6);
+    // 900 °C was not used: the mean of the others is 5 °C.
+    assert_eq!(doc["source"]["ambient_temp_c"], 5.0);
+}
+
+#[test]
+fn rejected_rows_are_named_in_the_table_summary_warning() {
+    // The table summary must not crash and the user must learn what was wrong.
+    let mut s = String::from("time_s,speed_kmh\n");
+    for t in 0..=20 {
+        if t == 5 {
+            s.push_str("5,fast\n");
+        } else {
+            let _ = writeln!(s, "{t},36");
+        }
+    }
+    let out = Command::new(env!("CARGO_BIN_EXE_evshadow"))
+        .current_dir(root())
+        .arg("replay")
+        .arg(write_log("named.csv", &s))
+        .args(["--headless", "--vehicle", "vehicles/bmw-i3-60ah.toml"])
+        .env_remove("EVSHADOW_CONFIG")
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("1 rejected"), "{text}");
+}
+
+#[test]
+fn elevation_gives_grade_and_the_climb_costs_energy() {
+    // 10 m/s for 200 s; the hilly log climbs 0.5 m per second = 5 % grade (hand), 100 m in all.
+    let mut flat = String::from("time_s,speed_kmh,elevation_m\n");
+    let mut hill = flat.clone();
+    for t in 0..=200 {
+        let _ = writeln!(flat, "{t},36,400");
+        let _ = writeln!(hill, "{t},36,{}", 400.0 + 0.5 * f64::from(t));
+    }
+    let e = |text: &str, name: &str| {
+        replay_json(&write_log(name, text), &[])["vehicles"][0]["energy_wh"]
+            .as_f64()
+            .unwrap()
+    };
+    let d_wh = e(&hill, "hill.csv") - e(&flat, "flat.csv");
+    // m·g·h = 1295 kg · 9.81 · 100 m = 352.8 Wh at the wheel; at the battery more (÷ η), but
+    // the first ~50 m of window have no grade yet: at least 0.8 · 352.8, at most 352.8 / 0.75.
+    let mgh_wh = 1295.0 * 9.806_65 * 100.0 / 3600.0;
+    assert!(
+        d_wh > 0.8 * mgh_wh && d_wh < mgh_wh / 0.75,
+        "climb cost {d_wh:.1} Wh vs m·g·h {mgh_wh:.1} Wh"
+    );
+}
