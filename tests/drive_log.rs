@@ -54,7 +54,7 @@ fn constant_log(extra_header: &str, extra_cell: &str) -> String {
 }
 
 /// The i3 file's `[auxiliaries] base_w`.
-const I3_BASE_W: f64 = 440.0;
+const I3_BASE_W: f64 = 500.0;
 
 #[test]
 fn logged_hvac_power_replaces_the_model_and_model_mode_ignores_it() {
@@ -67,7 +67,7 @@ fn logged_hvac_power_replaces_the_model_and_model_mode_ignores_it() {
     );
     let logged = replay_json(&log, &[]);
     let v = &logged["vehicles"][0];
-    // 100 one-second steps, all driving: (440 W + 1500 W + 500 W) · 100 s / 3600 = 67.78 Wh (hand).
+    // 100 one-second steps, all driving: (500 W + 1500 W + 500 W) · 100 s / 3600 = 69.44 Wh (hand).
     let aux = v["aux_wh"].as_f64().unwrap();
     assert!(
         (aux - (I3_BASE_W + 2000.0) * 100.0 / 3600.0).abs() < 0.01,
@@ -78,7 +78,7 @@ fn logged_hvac_power_replaces_the_model_and_model_mode_ignores_it() {
     // 1 km in 100 s (hand: 10 m/s · 100 s).
     assert!((logged["source"]["distance_km"].as_f64().unwrap() - 1.0).abs() < 1e-6);
 
-    // --hvac model with heating level 0: only the base load, 440 W · 100 s = 12.22 Wh (hand).
+    // --hvac model with heating level 0: only the base load, 500 W · 100 s = 13.89 Wh (hand).
     let model = replay_json(&log, &["--hvac", "model"]);
     let aux = model["vehicles"][0]["aux_wh"].as_f64().unwrap();
     assert!((aux - I3_BASE_W * 100.0 / 3600.0).abs() < 0.01, "{aux}");
@@ -102,7 +102,7 @@ fn logged_hvac_power_replaces_the_model_and_model_mode_ignores_it() {
 fn a_log_without_hvac_columns_uses_the_model_and_says_nothing_about_hvac() {
     let log = write_log("plain.csv", &constant_log("", ""));
     let doc = replay_json(&log, &["--heating", "2"]);
-    // Level 2 of the i3 = 2500 W: (440 + 2500) · 100 / 3600 = 81.67 Wh (hand).
+    // Level 2 of the i3 = 2500 W: (500 + 2500) · 100 / 3600 = 83.33 Wh (hand).
     let aux = doc["vehicles"][0]["aux_wh"].as_f64().unwrap();
     assert!(
         (aux - (I3_BASE_W + 2500.0) * 100.0 / 3600.0).abs() < 0.01,

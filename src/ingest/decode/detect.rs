@@ -190,7 +190,6 @@ fn decode_object(v: &Value, ctx: &mut Ctx<'_>, state: &mut SourceState, out: &mu
     }
 }
 
-
 fn value_kind(v: &Value) -> &'static str {
     match v {
         Value::Null => "null",
