@@ -11,7 +11,7 @@ fn root() -> PathBuf {
 }
 
 struct Trip {
-    trip: String,
+    name: String,
     km_truth: f64,
     measured_wh: f64,
     ambient_c: f64,
@@ -74,7 +74,7 @@ fn trips() -> Vec<Trip> {
             let doc = replay(&dir.join(&r[file]));
             let num = |v: &serde_json::Value| v.as_f64().unwrap();
             Trip {
-                trip: r[trip].to_owned(),
+                name: r[trip].to_owned(),
                 km_truth: r[km].parse().unwrap(),
                 measured_wh: r[wh].parse().unwrap(),
                 ambient_c: r[amb].parse().unwrap(),
@@ -101,7 +101,7 @@ fn print_table(trips: &[Trip]) {
     for t in trips {
         println!(
             "| {} | {:.1} | {:.1} | {:.0} | {:.0} | {:+.1} % |",
-            t.trip,
+            t.name,
             t.km_truth,
             t.ambient_c,
             t.measured_wh,
@@ -126,7 +126,7 @@ fn i3_trips_replay_with_the_logged_speed_temperature_and_hvac() {
         assert!(
             (t.km_sim / t.km_truth - 1.0).abs() < 0.003,
             "{}: {:.3} km vs {:.3} km",
-            t.trip,
+            t.name,
             t.km_sim,
             t.km_truth
         );
@@ -134,11 +134,11 @@ fn i3_trips_replay_with_the_logged_speed_temperature_and_hvac() {
         assert!(
             (t.ambient_sim_c - t.ambient_c).abs() < 0.15,
             "{}: ambient {:.2} °C vs {:.1} °C",
-            t.trip,
+            t.name,
             t.ambient_sim_c,
             t.ambient_c
         );
-        assert_eq!(t.hvac, "logged", "{}", t.trip);
+        assert_eq!(t.hvac, "logged", "{}", t.name);
     }
     // Guard, not the acceptance (below): the figures of this model today (MAE 9.2 %, bias
     // +2.0 %) must not get worse; the bias already meets the acceptance bound.
