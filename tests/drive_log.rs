@@ -199,3 +199,170 @@ fn elevation_gives_grade_and_the_climb_costs_energy() {
         "climb cost {d_wh:.1} Wh vs m·g·h {mgh_wh:.1} Wh"
     );
 }
+
+fn decode_text(
+    text: &str,
+) -> (
+    evshadow::ingest::source::file::InputKind,
+    Vec<evshadow::sim::sample::Sample>,
+    evshadow::ingest::decode::Decoders,
+) {
+    use evshadow::ingest::decode::Decoders;
+    use evshadow::ingest::frame::SourceId;
+    use evshadow::ingest::source::file::read_input;
+    let input = read_input(
+        std::io::Cursor::new(text.as_bytes().to_vec()),
+        SourceId::new("file:log.csv"),
+    )
+    .unwrap();
+    let kind = input.kind();
+    let mut d = Decoders::new();
+    let mut out = Vec::new();
+    for f in input {
+        d.push(&f.unwrap(), &mut out);
+    }
+    d.flush(&mut out);
+    (kind, out, d)
+}
+
+#[test]
+fn rows_become_a_fix_and_a_climate_sample_in_si_units() {
+    use evshadow::ingest::decode::Format;
+    use evshadow::ingest::source::file::InputKind;
+    use evshadow::sim::sample::Sample;
+    use evshadow::sim::time::Timestamp;
+    let text = "time_s,speed_kmh,elevation_m,latitude,longitude,ambient_temp_c,heating_power_kw,aircon_power_kw\r\n\
+                0.5,36,512.5,48.1,11.5,3.5,1.25,\r\n\
+                1.5,54,,,,,,\r\n";
+    let (kind, out, d) = decode_text(text);
+    assert_eq!(kind, InputKind::DriveLog);
+    assert_eq!(d.stats().sources[0].format, Some(Format::DriveLogCsv));
+    assert_eq!(out.len(), 3, "{out:?}");
+    let Sample::Fix(a) = &out[0] else {
+        panic!("{out:?}")
+    };
+    assert_eq!(a.time, Timestamp::from_micros(500_000));
+    assert_eq!(a.speed_mps, Some(10.0)); // 36 km/h
+    assert_eq!(a.altitude_m, Some(512.5));
+    assert_eq!((a.lat_deg, a.lon_deg), (Some(48.1), Some(11.5)));
+    let Sample::Climate(c) = &out[1] else {
+        panic!("{out:?}")
+    };
+    assert_eq!(c.time, a.time);
+    assert_eq!(c.ambient_temp_c, Some(3.5));
+    assert_eq!(c.heating_power_w, Some(1250.0));
+    assert_eq!(c.aircon_power_w, None);
+    assert_eq!(c.hvac_power_w(), Some(1250.0));
+    // Empty cells are values not logged, not zeros; no climate sample without climate values.
+    let Sample::Fix(b) = &out[2] else {
+        panic!("{out:?}")
+    };
+    assert_eq!(b.speed_mps, Some(15.0)); // 54 km/h
+    assert_eq!((b.altitude_m, b.lat_deg), (None, None));
+    assert_eq!(d.stats().total.rejected_total(), 0);
+}
+
+#[test]
+fn the_last_bad_row_names_its_row_and_column() {
+    let (_, out, d) = decode_text("time_s,speed_kmh\n0,10\n1,ten\n");
+    assert_eq!(out.len(), 1);
+    let msg = d.stats().last_error.clone().unwrap();
+    assert!(
+        msg.contains("drive log row 2") && msg.contains("speed_kmh `ten`"),
+        "{msg}"
+    );
+}
+
+/// The dashboard replays a drive log like any recording (paced by data time) to its end.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_dashboard_replays_a_drive_log_to_the_end() {
+    use std::sync::Arc;
+    use std::time::Duration;
+
+    use crossterm::event::{Event, KeyCode, KeyEvent, KeyModifiers};
+    use evshadow::app::pipeline::Pipeline;
+    use evshadow::app::runtime::{Feed, PipelineTask};
+    use evshadow::app::setup::SimOptions;
+    use evshadow::ingest::decode::Decoders;
+    use evshadow::ingest::source::file::open_input;
+    use evshadow::sim::engine::Engine;
+    use evshadow::sim::snapshot::Snapshot;
+    use evshadow::tui::{self, UiOptions};
+    use futures_util::StreamExt as _;
+    use ratatui::Terminal;
+    use ratatui::backend::TestBackend;
+    use tokio::sync::{mpsc, watch};
+    use tokio_util::sync::CancellationToken;
+
+    let log = write_log(
+        "dashboard.csv",
+        &constant_log(",heating_power_kw,ambient_temp_c", ",2.0,-3"),
+    );
+    let sim = SimOptions {
+        vehicles: vec![root().join("vehicles/bmw-i3-60ah.toml")],
+        ..SimOptions::default()
+    };
+    let engine = Engine::new(&sim.engine_config().unwrap(), sim.setups().unwrap());
+    let (snap_tx, snap_rx) = watch::channel(Arc::new(Snapshot::default()));
+    let (cmd_tx, cmd_rx) = mpsc::channel(16);
+    let cancel = CancellationToken::new();
+    let task = PipelineTask {
+        pipeline: Pipeline::new(Decoders::new(), engine),
+        feed: Feed::Replay {
+            frames: Box::new(open_input(&log).unwrap()),
+            speed: 1000.0,
+        },
+        transports: None,
+        snapshots: snap_tx,
+        commands: cmd_rx,
+        record: None,
+        json_lines: None,
+        cancel: cancel.clone(),
+    };
+    let pipeline = tokio::spawn(task.run());
+    let mut watcher = snap_rx.clone();
+    let events = futures_util::stream::once(async move {
+        while !watcher
+            .borrow()
+            .source
+            .address
+            .as_deref()
+            .is_some_and(|a| a.contains("finished"))
+        {
+            watcher.changed().await.expect("pipeline alive");
+        }
+        Ok::<_, std::io::Error>(Event::Key(KeyEvent::new(
+            KeyCode::Char('q'),
+            KeyModifiers::NONE,
+        )))
+    })
+    .chain(futures_util::stream::pending());
+    let mut terminal = Terminal::new(TestBackend::new(100, 30)).unwrap();
+    let ui = UiOptions {
+        replay_speed: Some(1000.0),
+        ..UiOptions::default()
+    };
+    tokio::time::timeout(
+        Duration::from_secs(30),
+        tui::run(&mut terminal, events, snap_rx, cmd_tx, cancel.clone(), ui),
+    )
+    .await
+    .expect("the dashboard quits")
+    .unwrap();
+    let mut pipeline = tokio::time::timeout(Duration::from_secs(10), pipeline)
+        .await
+        .unwrap()
+        .unwrap()
+        .unwrap();
+    let summary = pipeline.summary();
+    assert_eq!(summary.source.fixes, 101);
+    assert_eq!(summary.source.ambient_temp_c, Some(-3.0));
+    // (500 W base + 2000 W logged heater) · 100 s / 3600 = 69.44 Wh (hand).
+    let aux = summary.vehicles[0].aux_wh;
+    assert!(
+        (aux - (I3_BASE_W + 2000.0) * 100.0 / 3600.0).abs() < 0.01,
+        "{aux}"
+    );
+    let screen = format!("{:?}", terminal.backend().buffer());
+    assert!(screen.contains("BMW i3"), "{screen}");
+}

@@ -11,6 +11,8 @@
 //!   one Sensor Logger push envelope (`{"messageId":<row>,"payload":[{"name":"location",
 //!   "time":<ns>,"values":{<every other column>}}]}`), which the Sensor Logger decoder
 //!   understands with all its rules (ns integer time, negative = invalid, altitude datum).
+//! - **Drive log** (a header with `time_s` and `speed_kmh`: OBD/CAN loggers): one frame per
+//!   line like a raw log; the decoders take the columns from the header line.
 //!
 //! `t_recv`: framing does not decode, so raw logs have no arrival time. A line gets the last
 //! time the file itself stated (`GnssLogger`'s trailing ms, a CSV row's `time`), else 0. The
@@ -33,6 +35,9 @@ pub enum InputKind {
     JsonLines,
     GnssLogger,
     SensorLoggerCsv,
+    /// A vehicle logger's CSV (`time_s`, `speed_kmh`, …): one frame per line, the header first
+    /// (the decoders read the columns from it, [`crate::ingest::decode::drive_log`]).
+    DriveLog,
     /// Nothing recognisable in the first lines: read as lines, the decoders will count them.
     Unknown,
 }
@@ -165,6 +170,12 @@ fn detect(lines: &[&[u8]]) -> InputKind {
         && (cols.iter().any(|c| c == "latitude") || cols.iter().any(|c| c == "pressure"))
     {
         return InputKind::SensorLoggerCsv;
+    }
+    if let Some(cols) = csv_columns(first)
+        && cols.iter().any(|c| c == "time_s")
+        && cols.iter().any(|c| c == "speed_kmh")
+    {
+        return InputKind::DriveLog;
     }
     if lines.iter().any(|l| l.starts_with(b"NMEA,")) {
         return InputKind::GnssLogger;
