@@ -366,3 +366,69 @@ async fn the_dashboard_replays_a_drive_log_to_the_end() {
     let screen = format!("{:?}", terminal.backend().buffer());
     assert!(screen.contains("BMW i3"), "{screen}");
 }
+
+mod props {
+    use evshadow::ingest::decode::Decoders;
+    use evshadow::ingest::frame::{FrameKind, RawFrame, SourceId};
+    use evshadow::sim::sample::Sample;
+    use evshadow::sim::time::Timestamp;
+    use proptest::prelude::*;
+
+    /// Cells a logger might write, good and bad.
+    fn cell() -> impl Strategy<Value = String> {
+        prop_oneof![
+            (-1e4f64..1e4).prop_map(|v| format!("{v}")),
+            Just(String::new()),
+            Just("NaN".to_owned()),
+            Just("inf".to_owned()),
+            Just("\"1,5\"".to_owned()),
+            prop::string::string_regex("[0-9a-z.,\"\\-]{0,10}").unwrap(),
+        ]
+    }
+
+    proptest! {
+        /// Whatever the rows hold: no panic, every emitted value finite and in range, and every
+        /// row is either used or counted.
+        #[test]
+        fn any_rows_are_used_or_counted(rows in prop::collection::vec(prop::collection::vec(cell(), 0..10), 1..40)) {
+            let header = "time_s,speed_kmh,elevation_m,ambient_temp_c,heating_power_kw,aircon_power_kw,latitude,longitude";
+            let mut d = Decoders::new();
+            let mut out = Vec::new();
+            let lines: Vec<String> = std::iter::once(header.to_owned())
+                .chain(rows.iter().map(|r| r.join(",")))
+                .collect();
+            for l in &lines {
+                d.push(
+                    &RawFrame {
+                        t_recv: Timestamp::ZERO,
+                        source: SourceId::new("file:log.csv"),
+                        kind: FrameKind::Line,
+                        payload: l.as_bytes().to_vec(),
+                    },
+                    &mut out,
+                );
+            }
+            d.flush(&mut out);
+            for s in &out {
+                match s {
+                    Sample::Fix(f) => {
+                        prop_assert!(f.speed_mps.is_some_and(|v| v.is_finite() && v >= 0.0));
+                        prop_assert!(f.altitude_m.is_none_or(f64::is_finite));
+                        prop_assert!(f.lat_deg.is_none_or(|v| v.abs() <= 90.0));
+                    }
+                    Sample::Climate(c) => {
+                        prop_assert!(c.hvac_power_w().is_none_or(|p| p.is_finite() && p >= 0.0));
+                        prop_assert!(c.ambient_temp_c.is_none_or(f64::is_finite));
+                    }
+                    _ => prop_assert!(false, "only fixes and climate samples"),
+                }
+            }
+            let t = &d.stats().total;
+            let used = t.messages_ok;
+            // A row is used (one message) or rejected (at least one count), blank lines ignored.
+            let data_rows = lines.len() as u64 - 1;
+            prop_assert!(used + t.rejected_total() + t.ignored_total() >= data_rows);
+            prop_assert!(used <= data_rows);
+        }
+    }
+}
