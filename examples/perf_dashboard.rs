@@ -196,7 +196,7 @@ fn main() -> anyhow::Result<()> {
     })?;
     let (cpu1, wall) = (cpu_seconds()?, wall0.elapsed().as_secs_f64());
     let summary = {
-        let mut p = pipeline;
+        let mut p = pipeline.pipeline;
         p.summary()
     };
     let cpu = cpu1 - cpu0;

@@ -282,7 +282,9 @@ struct Bin {
     stderr: Arc<Mutex<Vec<String>>>,
 }
 
-fn spawn_listen(dir: &Path, shell_prefix: Option<&str>) -> Bin {
+/// Starts `listen --headless` as a process. `read_stdout: false` leaves its standard output a
+/// pipe nobody reads (it fills after 64 KiB, as behind a stalled `| jq`).
+fn spawn_listen(dir: &Path, shell_prefix: Option<&str>, read_stdout: bool) -> Bin {
     let exe = env!("CARGO_BIN_EXE_evshadow");
     let zoe = vehicle("renault-zoe-2013.toml");
     let args = [
@@ -322,7 +324,7 @@ fn spawn_listen(dir: &Path, shell_prefix: Option<&str>) -> Bin {
     let stdout = Arc::new(Mutex::new(Vec::new()));
     let stderr = Arc::new(Mutex::new(Vec::new()));
     let (addr_tx, addr_rx) = std::sync::mpsc::channel();
-    {
+    if read_stdout {
         let out = child.stdout.take().unwrap();
         let lines = Arc::clone(&stdout);
         std::thread::spawn(move || {
@@ -330,6 +332,8 @@ fn spawn_listen(dir: &Path, shell_prefix: Option<&str>) -> Bin {
                 lines.lock().unwrap().push(l);
             }
         });
+    }
+    {
         let err = child.stderr.take().unwrap();
         let lines = Arc::clone(&stderr);
         std::thread::spawn(move || {
@@ -395,13 +399,15 @@ fn replay_json(file: &Path) -> serde_json::Value {
     serde_json::from_slice(&out.stdout).expect("summary JSON")
 }
 
-/// SIGKILL while recording: every frame sent more than 1.5 s before the kill is in the file
+/// SIGKILL while recording, with standard output not read: every frame sent more than 1.5 s before the kill is in the file
 /// (the recorder flushes every second; 0.5 s of slack for a loaded machine), and the file
 /// replays. A copy with its last line torn in half replays too, one frame shorter.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn kill_9_while_recording_loses_at_most_the_last_second_and_the_file_replays() {
     let dir = temp_dir("kill9");
-    let mut bin = spawn_listen(&dir, None);
+    // Nobody reads its standard output: the snapshot lines (one per second of data time, 50 per
+    // second of wall time here) fill the pipe within the run; recording goes on regardless.
+    let mut bin = spawn_listen(&dir, None, false);
     let ep = epochs(&shipped_cycle("ece15"), &StreamOptions::default());
     let mut ws = raw_phone(bin.addr).await;
     // 50 messages per second for 3 s (150 epochs of ECE-15, data time 1 Hz), then SIGKILL
@@ -474,7 +480,7 @@ async fn kill_9_while_recording_loses_at_most_the_last_second_and_the_file_repla
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn full_disk_stops_the_recording_with_a_warning_and_the_pipeline_keeps_running() {
     let dir = temp_dir("full");
-    let mut bin = spawn_listen(&dir, Some("trap '' XFSZ; ulimit -f 16"));
+    let mut bin = spawn_listen(&dir, Some("trap '' XFSZ; ulimit -f 16"), true);
     let ep = epochs(&shipped_cycle("ece15"), &StreamOptions::default());
     let mut ws = raw_phone(bin.addr).await;
     // ~196 × 230 B ≈ 45 KB of recording: beyond the limit after 35–70 epochs. Paced at 20
@@ -531,7 +537,7 @@ async fn full_disk_stops_the_recording_with_a_warning_and_the_pipeline_keeps_run
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn sigterm_ends_cleanly_with_every_frame_recorded_and_the_summary_printed() {
     let dir = temp_dir("term");
-    let mut bin = spawn_listen(&dir, None);
+    let mut bin = spawn_listen(&dir, None, true);
     let ep = epochs(&shipped_cycle("ece15"), &StreamOptions::default());
     send_and_close(raw_phone(bin.addr).await, &ep).await;
     // The close reply came after the server queued every message; wait until the pipeline

@@ -109,7 +109,8 @@ async fn replay_runs_to_the_end_and_quits_cleanly() {
         .await
         .unwrap()
         .unwrap()
-        .unwrap();
+        .unwrap()
+        .pipeline;
     assert!(cancel.is_cancelled());
     let summary = pipeline.summary();
     // the fixture holds 11 RMC epochs (`grep -c GNRMC tests/fixtures/nmea/f9k-start.nmea`)

@@ -4,25 +4,25 @@
 use std::io::{IsTerminal, Write};
 use std::net::SocketAddr;
 use std::path::PathBuf;
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use anyhow::Context;
 use tokio::sync::{mpsc, watch};
 use tokio::task::JoinSet;
 use tokio_util::sync::CancellationToken;
 
+use super::lines::SnapshotLines;
 use super::pipeline::Pipeline;
-use super::runtime::{
-    FRAME_QUEUE, Feed, PipelineTask, RecordTarget, RecorderStatus, SharedRecorder, Transports,
-    recorder_task, shutdown,
-};
+use super::recorder::{RecordTarget, intake_task, lock, spawn_recorder};
+use super::runtime::{FRAME_QUEUE, Feed, PipelineEnd, PipelineTask, Transports, shutdown};
 use super::setup::SimOptions;
 use crate::ingest::decode::Decoders;
 use crate::ingest::source::limits::{ClientLimits, ListenLimits};
 use crate::ingest::source::token::AccessToken;
 use crate::ingest::source::ws_server::{ListenServer, qr_code_text};
 use crate::ingest::source::{FrameSink, SourceStats, SystemClock, parse_source_url, run_source};
-use crate::sim::engine::{Engine, RunSummary};
+use crate::sim::engine::{Engine, LiveSummary, RunSummary};
 use crate::sim::snapshot::Snapshot;
 use crate::tui::{TerminalGuard, UiOptions};
 
@@ -72,6 +72,35 @@ pub struct LiveOptions {
     pub cancel: Option<CancellationToken>,
     /// Told the listening address once bound (tests bind port 0).
     pub on_bound: Option<tokio::sync::oneshot::Sender<SocketAddr>>,
+    /// Limits of `listen` (tests and embedding may raise the rate bound).
+    pub listen_limits: ListenLimits,
+    /// A front end instead of the terminal dashboard (tests: a `TestBackend`); not headless.
+    pub frontend: Option<Frontend>,
+}
+
+/// What a front end gets: the snapshots, the command channel, the run's cancel token.
+pub struct FrontendIo {
+    pub snapshots: watch::Receiver<Arc<Snapshot>>,
+    pub commands: mpsc::Sender<crate::tui::Command>,
+    pub cancel: CancellationToken,
+}
+
+/// A front end run on the main task in place of the terminal dashboard.
+pub type Frontend = Box<
+    dyn FnOnce(
+            FrontendIo,
+        )
+            -> std::pin::Pin<Box<dyn std::future::Future<Output = anyhow::Result<()>> + Send>>
+        + Send,
+>;
+
+/// Boxes an async front end as a [`Frontend`].
+pub fn frontend<F, Fut>(f: F) -> Frontend
+where
+    F: FnOnce(FrontendIo) -> Fut + Send + 'static,
+    Fut: std::future::Future<Output = anyhow::Result<()>> + Send + 'static,
+{
+    Box::new(move |io| Box::pin(f(io)))
 }
 
 impl LiveOptions {
@@ -85,6 +114,8 @@ impl LiveOptions {
             json_out: None,
             cancel: None,
             on_bound: None,
+            listen_limits: ListenLimits::default(),
+            frontend: None,
         }
     }
 }
@@ -119,7 +150,7 @@ pub async fn run_live(input: LiveInput, mut opts: LiveOptions) -> anyhow::Result
                 Some(t) => AccessToken::new(&t).context("--token")?,
                 None => AccessToken::generate().context("generating an access token")?,
             };
-            let server = ListenServer::bind(bind, token, ListenLimits::default()).await?;
+            let server = ListenServer::bind(bind, token, opts.listen_limits.clone()).await?;
             let urls = server.phone_urls();
             announce(&urls, server.local_addr(), opts.headless);
             if let Some(tx) = opts.on_bound.take() {
@@ -169,26 +200,45 @@ pub async fn run_live(input: LiveInput, mut opts: LiveOptions) -> anyhow::Result
     drop(frame_tx);
 
     let is_replay = replay_speed.is_some();
-    let record = if is_replay || opts.record.no_record {
-        None
-    } else {
-        // The folder is not created here: a folder that cannot be created is reported by the recorder
-        // (status line, `last_warning`) and the run goes on without recording.
-        let (tx, rx) = mpsc::channel(FRAME_QUEUE);
-        let (ctl_tx, ctl_rx) = mpsc::channel(8);
-        let status: SharedRecorder = Arc::new(Mutex::new(RecorderStatus::default()));
-        let target = RecordTarget {
-            dir: opts.record.recordings_dir.clone(),
-            name: opts.record.record.clone(),
-            start: true,
-        };
-        let (st, c) = (Arc::clone(&status), cancel.clone());
+    // Live: the intake gives every frame to the recorder first, then to the pipeline.
+    let sim_dropped = Arc::new(AtomicU64::new(0));
+    let mut recorder_done = None;
+    let (feed, record) = match feed {
+        Feed::Live { frames } => {
+            let recorder = if opts.record.no_record {
+                None
+            } else {
+                // The folder is not created here: a folder that cannot be created is reported by
+                // the recorder (status line, `last_warning`) and the run goes on without recording.
+                let target = RecordTarget {
+                    dir: opts.record.recordings_dir.clone(),
+                    name: opts.record.record.clone(),
+                    start: true,
+                };
+                let (input, control, done) =
+                    spawn_recorder(target).context("starting the recorder")?;
+                recorder_done = Some(done);
+                Some((input, control))
+            };
+            let (sim_tx, sim_rx) = mpsc::channel(FRAME_QUEUE);
+            let (input, control) = recorder.unzip();
+            let (d, c) = (Arc::clone(&sim_dropped), cancel.clone());
+            tasks.spawn(async move {
+                intake_task(frames, input, sim_tx, d, c).await;
+                Ok(())
+            });
+            (Feed::Live { frames: sim_rx }, control)
+        }
+        replay @ Feed::Replay { .. } => (replay, None),
+    };
+    if let Some(done) = recorder_done {
+        // Joined like a task: shutdown waits (with its grace) for the last flush.
         tasks.spawn(async move {
-            recorder_task(rx, ctl_rx, target, st, c).await;
+            let _ = done.await;
             Ok(())
         });
-        Some((tx, ctl_tx, status))
-    };
+    }
+    let recorder_status = record.as_ref().map(|r| Arc::clone(&r.status));
 
     let (snap_tx, snap_rx) = watch::channel(Arc::new(Snapshot::default()));
     let (cmd_tx, cmd_rx) = mpsc::channel(64);
@@ -196,15 +246,17 @@ pub async fn run_live(input: LiveInput, mut opts: LiveOptions) -> anyhow::Result
         pipeline,
         feed,
         transports: address.map(|address| Transports {
-            stats,
+            stats: stats.clone(),
             address,
             connection_oriented,
+            sim_dropped: Arc::clone(&sim_dropped),
         }),
         snapshots: snap_tx,
         commands: cmd_rx,
         record,
         json_lines: if opts.headless {
-            Some(opts.json_out.take().unwrap_or_else(stdout_lines))
+            let out = opts.json_out.take().unwrap_or_else(stdout_lines);
+            Some(SnapshotLines::spawn(out).context("starting the snapshot line writer")?)
         } else {
             None
         },
@@ -216,6 +268,13 @@ pub async fn run_live(input: LiveInput, mut opts: LiveOptions) -> anyhow::Result
     let ui_result = if opts.headless {
         cancel.cancelled().await;
         Ok(())
+    } else if let Some(frontend) = opts.frontend.take() {
+        frontend(FrontendIo {
+            snapshots: snap_rx,
+            commands: cmd_tx,
+            cancel: cancel.clone(),
+        })
+        .await
     } else {
         let mut term = TerminalGuard::new().context("opening the terminal")?;
         let ui = UiOptions {
@@ -235,12 +294,36 @@ pub async fn run_live(input: LiveInput, mut opts: LiveOptions) -> anyhow::Result
         r
     };
     let tasks_result = shutdown(&mut tasks, &cancel).await;
-    let mut pipeline = pipeline_task
+    let PipelineEnd {
+        mut pipeline,
+        json_lines,
+    } = pipeline_task
         .await
         .context("the pipeline task panicked")??;
+    // The queued lines are written before the summary (which the caller prints after them).
+    let lines_dropped = match json_lines {
+        Some(lines) => tokio::task::spawn_blocking(move || lines.finish())
+            .await
+            .context("the snapshot line writer panicked")?
+            .context("writing snapshot lines")?,
+        None => 0,
+    };
     ui_result?;
     tasks_result?;
-    Ok(pipeline.summary())
+    let mut summary = pipeline.summary();
+    if !is_replay {
+        let st: Vec<_> = stats.iter().map(|s| s.snapshot()).collect();
+        let rec = recorder_status.as_ref().map(|r| lock(r).clone());
+        summary.live = Some(LiveSummary {
+            received: st.iter().map(|s| s.frames).sum(),
+            dropped: st.iter().map(|s| s.dropped + s.rate_limited).sum(),
+            not_simulated: sim_dropped.load(Ordering::Relaxed),
+            recorded: rec.as_ref().map(|r| r.frames),
+            recording_lost: rec.as_ref().map_or(0, |r| r.lost),
+            snapshot_lines_dropped: lines_dropped,
+        });
+    }
+    Ok(summary)
 }
 
 /// Standard output for the headless lines, without `std::io::Stdout`'s lock: the caller may

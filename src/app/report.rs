@@ -220,6 +220,21 @@ pub fn summary_table(s: &crate::sim::engine::RunSummary) -> String {
         }
         out.insert_str(out.len() - 1, &format!("{}\n", parts.join(", ")));
     }
+    if let Some(l) = &s.live {
+        // Every received frame is accounted for: recorded, simulated, or counted as lost.
+        let line = format!(
+            "live: {} received, {} dropped before recording, {} not simulated, {}, {} snapshot line(s) dropped\n",
+            l.received,
+            l.dropped,
+            l.not_simulated,
+            l.recorded.map_or_else(
+                || "not recorded".to_owned(),
+                |n| format!("{n} recorded, {} lost from the recording", l.recording_lost)
+            ),
+            l.snapshot_lines_dropped
+        );
+        out.insert_str(out.len() - 1, &line);
+    }
     let rows: Vec<Vec<String>> = s
         .vehicles
         .iter()

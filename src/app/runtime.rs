@@ -1,18 +1,22 @@
-//! The live runtime (tokio): sources → bounded queue → pipeline task → `watch` snapshots →
-//! dashboard or headless JSON lines; a recorder task taps every raw frame.
+//! The live runtime (tokio): sources → bounded queue → intake (recorder first, see
+//! [`super::recorder`]) → pipeline task → `watch` snapshots → dashboard, or headless JSON lines
+//! through their own bounded writer ([`super::lines`]).
 //!
 //! ```text
-//! source tasks ──RawFrame──▶ mpsc(bounded) ──▶ pipeline task ──watch<Arc<Snapshot>>──▶ UI / stdout
-//!  (ws/tcp/udp/replay)        try_send; drops        │ decode → engine
-//!                             counted per source     └─try_send RawFrame──▶ recorder task
+//! source tasks ──RawFrame──▶ mpsc ──▶ intake ──▶ recorder thread
+//!  (ws/tcp/udp)   try_send; drops          └──▶ mpsc ──▶ pipeline task ──watch<Arc<Snapshot>>──▶ UI
+//!                 counted per source                      │ decode → engine
+//!                                                         └─try_send line──▶ stdout writer thread
 //! ```
-//! One `CancellationToken` ends everything; tasks live in a `JoinSet`. A task that fails is
-//! fatal: everything is cancelled, the terminal restored, the error returned. The recorder
-//! flushes at least once a second and on shutdown.
+//! Nothing the pipeline does waits on a consumer: the dashboard takes the newest snapshot, the
+//! stdout writer drops lines it cannot take (counted). One `CancellationToken` ends
+//! everything; tasks live in a `JoinSet`. A task that fails is fatal: everything is
+//! cancelled, the terminal restored, the error returned. On cancel the intake forwards what
+//! the sources queued and the pipeline takes all of it before the summary.
 
 use std::io::Write;
-use std::path::PathBuf;
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Duration;
 
 use anyhow::Context;
@@ -21,9 +25,10 @@ use tokio::task::JoinSet;
 use tokio::time::{Instant, MissedTickBehavior};
 use tokio_util::sync::CancellationToken;
 
+use super::lines::SnapshotLines;
 use super::pipeline::Pipeline;
+use super::recorder::{RecorderControl, lock};
 use crate::ingest::frame::RawFrame;
-use crate::ingest::record::{RecordWriter, create_recording};
 use crate::ingest::source::file::InputFrames;
 use crate::ingest::source::{Clock, SourceStats, SystemClock};
 use crate::sim::engine::{EngineCommand, RunSummary};
@@ -35,9 +40,7 @@ use crate::tui::Command;
 pub const PUBLISH_PERIOD: Duration = Duration::from_millis(100);
 /// Live ticks: keep dwell timers and the stream timeout moving when data stops.
 pub const TICK_PERIOD: Duration = Duration::from_secs(1);
-/// The recorder flushes at least this often (a kill -9 loses at most this much).
-pub const FLUSH_PERIOD: Duration = Duration::from_secs(1);
-/// Frames queued between sources and the pipeline, and between pipeline and recorder.
+/// Frames queued between sources and the intake, and between the intake and the pipeline.
 pub const FRAME_QUEUE: usize = 8192;
 /// How long shutdown waits for tasks (the recorder's last flush) before giving up.
 pub const SHUTDOWN_GRACE: Duration = Duration::from_secs(3);
@@ -53,28 +56,6 @@ pub enum Feed {
     },
 }
 
-/// Where recordings go.
-#[derive(Clone, Debug)]
-pub struct RecordTarget {
-    pub dir: PathBuf,
-    /// A file name inside `dir` (never a path outside it); `None`: `<date-time>.jsonl`.
-    pub name: Option<String>,
-    /// Start recording at once (the dashboard's `r` toggles it).
-    pub start: bool,
-}
-
-/// Status shared by the recorder with the pipeline (for the dashboard).
-#[derive(Clone, Debug, Default)]
-pub struct RecorderStatus {
-    pub path: Option<PathBuf>,
-    pub frames: u64,
-    /// Frames not written (recorder queue full, or the file failed).
-    pub lost: u64,
-    pub error: Option<String>,
-}
-
-pub type SharedRecorder = Arc<Mutex<RecorderStatus>>;
-
 /// The network sources' counters and how to present them.
 pub struct Transports {
     pub stats: Vec<Arc<SourceStats>>,
@@ -83,6 +64,8 @@ pub struct Transports {
     /// Every source holds a connection whose loss means the link is down (TCP and WebSocket
     /// clients). The listen server and UDP cannot tell: their silence shows as STALE.
     pub connection_oriented: bool,
+    /// Frames recorded but not simulated (the pipeline queue was full).
+    pub sim_dropped: Arc<AtomicU64>,
 }
 
 /// What the dashboard shows of the transports: up or down, and why.
@@ -102,117 +85,6 @@ fn link_state(t: &Transports) -> (Option<bool>, Option<String>) {
     }
 }
 
-fn lock(s: &SharedRecorder) -> std::sync::MutexGuard<'_, RecorderStatus> {
-    // A poisoned lock only means a panicking writer: the status is still readable.
-    s.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
-}
-
-/// Records frames to `target` until the channel closes or `cancel`; toggled by `control`.
-pub async fn recorder_task(
-    mut frames: mpsc::Receiver<RawFrame>,
-    mut control: mpsc::Receiver<bool>,
-    target: RecordTarget,
-    status: SharedRecorder,
-    cancel: CancellationToken,
-) {
-    let mut writer: Option<RecordWriter<std::fs::File>> = None;
-    let open = |status: &SharedRecorder| -> Option<RecordWriter<std::fs::File>> {
-        match create_recording(&target.dir, target.name.as_deref(), SystemClock.now()) {
-            Ok((path, w)) => {
-                tracing::info!(path = %path.display(), "recording");
-                let mut s = lock(status);
-                s.path = Some(path);
-                s.error = None;
-                Some(w)
-            }
-            Err(e) => {
-                tracing::warn!(error = %e, dir = %target.dir.display(), "cannot record");
-                lock(status).error =
-                    Some(format!("cannot record in {}: {e}", target.dir.display()));
-                None
-            }
-        }
-    };
-    if target.start {
-        writer = open(&status);
-    }
-    // The file failed (disk full, folder gone): frames from then on are lost, and counted.
-    let mut failed = false;
-    let mut flush = tokio::time::interval(FLUSH_PERIOD);
-    flush.set_missed_tick_behavior(MissedTickBehavior::Skip);
-    loop {
-        tokio::select! {
-            () = cancel.cancelled() => break,
-            on = control.recv() => match on {
-                Some(true) if writer.is_none() => {
-                    writer = open(&status);
-                    failed = false;
-                }
-                Some(false) => {
-                    if let Some(mut w) = writer.take() {
-                        finish_writer(&mut w, &status);
-                    }
-                    lock(&status).path = None;
-                }
-                Some(true) | None => {}
-            },
-            f = frames.recv() => {
-                let Some(frame) = f else { break };
-                if let Some(w) = writer.as_mut() {
-                    if let Err(e) = w.write(&frame) {
-                        // Disk full, folder gone: say so, stop writing, keep the dashboard running.
-                        recording_failed(&status, &e);
-                        lock(&status).lost += 1;
-                        writer = None;
-                        failed = true;
-                    } else {
-                        lock(&status).frames += 1;
-                    }
-                } else if failed {
-                    lock(&status).lost += 1;
-                }
-            }
-            _ = flush.tick() => {
-                if let Some(w) = writer.as_mut()
-                    && let Err(e) = w.flush()
-                {
-                    recording_failed(&status, &e);
-                    writer = None;
-                    failed = true;
-                }
-            }
-        }
-    }
-    // Drain what is queued, then flush: nothing already received is lost on a clean exit.
-    while let Ok(frame) = frames.try_recv() {
-        if let Some(w) = writer.as_mut()
-            && w.write(&frame).is_ok()
-        {
-            lock(&status).frames += 1;
-        }
-    }
-    if let Some(mut w) = writer {
-        finish_writer(&mut w, &status);
-    }
-}
-
-/// The recording stopped on an I/O error: no longer "being written", and the warning names it.
-fn recording_failed(status: &SharedRecorder, e: &std::io::Error) {
-    let mut s = lock(status);
-    let path = s
-        .path
-        .take()
-        .map_or_else(String::new, |p| format!(" {}", p.display()));
-    tracing::warn!(error = %e, "recording{path} stopped");
-    s.error = Some(format!("recording{path} stopped: {e}"));
-}
-
-fn finish_writer(w: &mut RecordWriter<std::fs::File>, status: &SharedRecorder) {
-    if let Err(e) = w.flush() {
-        lock(status).error = Some(format!("recording: final flush failed: {e}"));
-    }
-}
-
 /// Options of the pipeline task.
 pub struct PipelineTask {
     pub pipeline: Pipeline,
@@ -220,16 +92,23 @@ pub struct PipelineTask {
     pub transports: Option<Transports>,
     pub snapshots: watch::Sender<Arc<Snapshot>>,
     pub commands: mpsc::Receiver<Command>,
-    /// Raw frames to the recorder (`try_send`; full → counted as lost).
-    pub record: Option<(mpsc::Sender<RawFrame>, mpsc::Sender<bool>, SharedRecorder)>,
+    /// The recorder (it takes the frames before the pipeline does): on/off and status.
+    pub record: Option<RecorderControl>,
     /// Headless live: snapshot JSON lines on stdout, one per second of data time.
-    pub json_lines: Option<Box<dyn Write + Send>>,
+    pub json_lines: Option<SnapshotLines>,
     pub cancel: CancellationToken,
 }
 
+/// What the pipeline task hands back: the pipeline for the summary, the line writer to finish.
+pub struct PipelineEnd {
+    pub pipeline: Pipeline,
+    pub json_lines: Option<SnapshotLines>,
+}
+
 impl PipelineTask {
-    /// Runs until cancelled (or the UI quits); returns the pipeline for the summary.
-    pub async fn run(self) -> anyhow::Result<Pipeline> {
+    /// Runs until cancelled (or the UI quits), then takes every frame still queued; returns the
+    /// pipeline for the summary.
+    pub async fn run(self) -> anyhow::Result<PipelineEnd> {
         let PipelineTask {
             mut pipeline,
             feed,
@@ -237,7 +116,7 @@ impl PipelineTask {
             snapshots,
             mut commands,
             record,
-            mut json_lines,
+            json_lines,
             cancel,
         } = self;
         let mut publish = tokio::time::interval(PUBLISH_PERIOD);
@@ -270,9 +149,9 @@ impl PipelineTask {
                         Command::SetCooling { vehicle, level } => pipeline.command(EngineCommand::SetCooling { vehicle, level }),
                         Command::ToggleCharging { vehicle } => pipeline.command(EngineCommand::ToggleCharging { vehicle }),
                         Command::ToggleRecording => {
-                            if let Some((_, control, _)) = &record {
+                            if let Some(r) = &record {
                                 recording_on = !recording_on;
-                                let _ = control.try_send(recording_on);
+                                let _ = r.toggle.send(recording_on);
                             }
                         }
                         Command::Pause(p) => { if let Some(r) = replay.as_mut() { r.pause(p, &pipeline) } }
@@ -293,12 +172,6 @@ impl PipelineTask {
                 f = async { match live.as_mut() { Some(rx) => rx.recv().await, None => std::future::pending().await } } => {
                     match f {
                         Some(frame) => {
-                            if let Some((tx, _, status)) = &record
-                                && recording_on
-                                && tx.try_send(frame.clone()).is_err()
-                            {
-                                lock(status).lost += 1;
-                            }
                             rate.count(1);
                             pipeline.push(&frame);
                             dirty = true;
@@ -337,10 +210,13 @@ impl PipelineTask {
                             let name = e.vehicle.and_then(|i| snap.vehicles.get(i)).map_or("stream", |v| v.name.as_str());
                             tracing::info!(vehicle = name, lat = ?e.lat_deg, lon = ?e.lon_deg, "{}", e.message);
                         }
-                        decorate(&mut snap, transports.as_ref(), record.as_ref().map(|r| &r.2), &rate, replay.as_ref());
-                        if let Some(out) = json_lines.as_mut().filter(|_| line_due) {
-                            writeln!(out, "{}", serde_json::to_string(&snap)?)?;
-                            out.flush()?;
+                        decorate(&mut snap, transports.as_ref(), record.as_ref(), json_lines.as_ref(), &rate, replay.as_ref());
+                        if let Some(out) = json_lines.as_ref().filter(|_| line_due) {
+                            // Never waits: a slow reader loses lines (counted), never input.
+                            out.offer(serde_json::to_string(&snap)?);
+                            if let Some(e) = out.take_error() {
+                                return Err(anyhow::Error::new(e).context("writing snapshot lines"));
+                            }
                         }
                         snapshots.send_replace(Arc::new(snap));
                         dirty = false;
@@ -348,9 +224,18 @@ impl PipelineTask {
                 }
             }
         }
+        // Everything the intake forwarded before it closed is simulated: the summary is exact.
+        if let Some(rx) = live.as_mut() {
+            while let Some(frame) = rx.recv().await {
+                pipeline.push(&frame);
+            }
+        }
         // Emit the fix the decoders still assemble: live and replayed runs end alike.
         pipeline.finish();
-        Ok(pipeline)
+        Ok(PipelineEnd {
+            pipeline,
+            json_lines,
+        })
     }
 }
 
@@ -374,14 +259,22 @@ fn line_due(p: &Pipeline, next: &mut Option<Timestamp>) -> bool {
 fn decorate(
     snap: &mut Snapshot,
     transports: Option<&Transports>,
-    recorder: Option<&SharedRecorder>,
+    recorder: Option<&RecorderControl>,
+    lines: Option<&SnapshotLines>,
     rate: &RateMeter,
     replay: Option<&Pacer>,
 ) {
     snap.source.messages_per_s = Some(rate.per_s);
+    if let Some(l) = lines {
+        snap.source.snapshot_lines_dropped = l.dropped();
+    }
     if let Some(t) = transports {
         let stats: Vec<_> = t.stats.iter().map(|s| s.snapshot()).collect();
-        snap.source.dropped = stats.iter().map(|s| s.dropped + s.rate_limited).sum();
+        snap.source.dropped = stats
+            .iter()
+            .map(|s| s.dropped + s.rate_limited)
+            .sum::<u64>()
+            + t.sim_dropped.load(Ordering::Relaxed);
         (snap.source.connected, snap.source.offline_reason) = link_state(t);
         snap.source.address = Some(t.address.clone());
         if let Some(e) = stats.iter().find_map(|s| s.last_error.clone()) {
@@ -393,8 +286,9 @@ fn decorate(
         snap.source.connected = Some(!r.finished);
     }
     if let Some(rec) = recorder {
-        let s = lock(rec);
+        let s = lock(&rec.status);
         snap.recording = s.path.as_ref().map(|p| p.display().to_string());
+        snap.source.recording_lost = s.lost;
         if let Some(e) = &s.error {
             snap.source.last_warning = Some(e.clone());
         }

@@ -84,10 +84,14 @@ pub enum Input {
 pub struct RunSummary {
     pub source: SourceSummary,
     pub vehicles: Vec<VehicleSummary>,
+    /// Live runs (set by the runtime): what the transports received and where it went.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub live: Option<LiveSummary>,
 }
 
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct SourceSummary {
+    /// Frames simulated.
     pub frames: u64,
     pub fixes: u64,
     pub rejected: u64,
@@ -101,6 +105,24 @@ pub struct SourceSummary {
     /// absent when the data has none (the model's levels, as always).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub hvac: Option<HvacMode>,
+}
+
+/// Where a live run's frames went: every received frame is recorded, simulated, or counted here.
+#[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct LiveSummary {
+    /// Frames the transports accepted (handed to the intake).
+    pub received: u64,
+    /// Frames dropped before the recorder and the simulation: over a rate bound, or the
+    /// intake queue full.
+    pub dropped: u64,
+    /// Frames recorded but not simulated (the simulation queue was full).
+    pub not_simulated: u64,
+    /// Frames written to the recording; `None` without a recording.
+    pub recorded: Option<u64>,
+    /// Frames received while recording that the recording does not hold.
+    pub recording_lost: u64,
+    /// Headless snapshot lines dropped because standard output was read too slowly.
+    pub snapshot_lines_dropped: u64,
 }
 
 /// The charger at `place`, if any (a free function so it can borrow `chargers` while the runs
@@ -473,6 +495,7 @@ impl Engine {
                 }),
             },
             vehicles: self.runs.iter().map(VehicleRun::summary).collect(),
+            live: None,
         }
     }
 }

@@ -37,8 +37,17 @@ pub struct SourceHealth {
     pub decode_rejected: u64,
     /// Samples the kinematics rejected (time backwards, impossible speed, …).
     pub motion_rejected: u64,
-    /// Frames dropped because a queue was full (set by the runtime).
+    /// Frames dropped before the simulation: a queue was full, or over a rate bound (set by
+    /// the runtime). Frames dropped only for the simulation are still recorded.
     pub dropped: u64,
+    /// Frames received while recording that the recording does not hold (the recorder fell
+    /// behind, or the file failed; set by the runtime).
+    #[serde(default)]
+    pub recording_lost: u64,
+    /// Headless snapshot lines dropped because standard output was read too slowly (set by the
+    /// runtime).
+    #[serde(default)]
+    pub snapshot_lines_dropped: u64,
     /// Data time of the last accepted fix.
     pub last_fix: Option<Timestamp>,
     /// Data gaps not integrated as driving.

@@ -25,12 +25,25 @@ pub async fn listen(
     json_out: Box<dyn Write + Send>,
     wait: Duration,
 ) -> Listening {
+    listen_with(sim, record, token, json_out, wait, |_| {}).await
+}
+
+/// [`listen`], with the options changed by `customize` before the start (limits, front end).
+pub async fn listen_with(
+    sim: SimOptions,
+    record: RecordArgs,
+    token: &str,
+    json_out: Box<dyn Write + Send>,
+    wait: Duration,
+    customize: impl FnOnce(&mut LiveOptions),
+) -> Listening {
     let cancel = CancellationToken::new();
     let (bound_tx, bound_rx) = tokio::sync::oneshot::channel();
     let mut opts = LiveOptions::new(sim, record, true, true);
     opts.json_out = Some(json_out);
     opts.cancel = Some(cancel.clone());
     opts.on_bound = Some(bound_tx);
+    customize(&mut opts);
     let task = tokio::spawn(run_live(
         LiveInput::Listen {
             bind: "127.0.0.1:0".parse().expect("a socket address"),
