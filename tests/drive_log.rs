@@ -353,7 +353,8 @@ async fn the_dashboard_replays_a_drive_log_to_the_end() {
         .await
         .unwrap()
         .unwrap()
-        .unwrap();
+        .unwrap()
+        .pipeline;
     let summary = pipeline.summary();
     assert_eq!(summary.source.fixes, 101);
     assert_eq!(summary.source.ambient_temp_c, Some(-3.0));
