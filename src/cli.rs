@@ -12,8 +12,8 @@ use crate::app::headless::{HeadlessSinks, replay_file};
 use crate::app::live::{LiveInput, LiveOptions, RecordArgs, run_live};
 use crate::app::report;
 use crate::app::runtime::print_summary;
-use crate::app::setup::SimOptions;
-use crate::app::vehicles::{load_vehicle, vehicle_files};
+use crate::app::setup::{SimOptions, load_named_or_bundled};
+use crate::app::vehicles::{LoadedVehicle, bundled_vehicles, load_vehicle, vehicle_files};
 use crate::ingest::decode::{DecodeOptions, Decoders};
 use crate::ingest::source::limits::DEFAULT_LISTEN_ADDR;
 use crate::sim::cycle::DriveCycle;
@@ -46,11 +46,14 @@ pub enum Command {
     Cycle {
         /// nedc | wltc | udds | hwfet | us06 | nedc_auto | ece15 | eudc | FILE.csv
         cycle: String,
-        /// Vehicle file (repeatable).
-        #[arg(long = "vehicle", required = true)]
+        /// Vehicle file(s): `--vehicle a.toml b.toml` or repeated (default: the bundled set).
+        #[arg(long = "vehicle", num_args = 1.., value_name = "FILE")]
         vehicles: Vec<PathBuf>,
+        /// Every vehicle file in a folder.
+        #[arg(long = "vehicles", value_name = "DIR")]
+        vehicles_dir: Option<PathBuf>,
         /// Payload on top of the curb mass (default: the regulation's 100 kg).
-        #[arg(long, default_value_t = CYCLE_PAYLOAD_KG)]
+        #[arg(long, default_value_t = CYCLE_PAYLOAD_KG, allow_negative_numbers = true)]
         payload_kg: f64,
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
@@ -70,10 +73,9 @@ pub enum Command {
     },
     /// Many recordings × many vehicles (and sweeps), in parallel: one row per pair.
     Batch(crate::app::batch::BatchArgs),
-    /// List and validate vehicle files.
+    /// List and validate vehicle files (default: the bundled set).
     Vehicles {
-        /// Folder of vehicle files, or single files.
-        #[arg(default_value = "vehicles")]
+        /// Folders of vehicle files, or single files.
         paths: Vec<PathBuf>,
     },
 }
@@ -94,13 +96,13 @@ pub struct ReplayArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Interval of snapshot lines, seconds of data time.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub every: f64,
     /// Write the per-step time series (speed, grade, power and SOC per vehicle) as CSV.
     #[arg(long)]
     pub trace: Option<PathBuf>,
-    /// Replay speed on the dashboard (× real time).
-    #[arg(long, default_value_t = 1.0)]
+    /// Replay speed on the dashboard (× real time, 0.1 to 1000).
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true, value_parser = parse_speed)]
     pub speed: f64,
     /// Use RMC sentences with a wrong checksum (some reference receivers write them).
     #[arg(long)]
@@ -142,6 +144,22 @@ pub struct ConnectArgs {
     pub urls: Vec<String>,
     #[command(flatten)]
     pub common: LiveCommon,
+}
+
+/// Replay speeds the pacer can keep: from a tenth of real time to 1000× (a day in 90 s).
+pub const REPLAY_SPEED_RANGE: std::ops::RangeInclusive<f64> = 0.1..=1000.0;
+
+fn parse_speed(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|_| format!("`{s}` is not a number"))?;
+    if REPLAY_SPEED_RANGE.contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!(
+            "{v}: must be between {} and {} (× real time)",
+            REPLAY_SPEED_RANGE.start(),
+            REPLAY_SPEED_RANGE.end()
+        ))
+    }
 }
 
 fn live_options(c: &LiveCommon) -> LiveOptions {
@@ -187,9 +205,13 @@ pub fn run() -> anyhow::Result<()> {
         Command::Cycle {
             cycle,
             vehicles,
+            vehicles_dir,
             payload_kg,
             format,
-        } => cmd_cycle(&cycle, &vehicles, payload_kg, format, &mut stdout),
+        } => {
+            let loaded = load_named_or_bundled(&vehicles, vehicles_dir.as_deref())?;
+            cmd_cycle_loaded(&cycle, loaded, payload_kg, format, &mut stdout)
+        }
         Command::Vehicles { paths } => cmd_vehicles(&paths, &mut stdout),
         Command::Replay(args) => {
             if args.headless || !std::io::stdout().is_terminal() {
@@ -238,6 +260,29 @@ pub fn run() -> anyhow::Result<()> {
     }
 }
 
+/// An error and its causes on one line, `context: cause: cause`, each said once: a cause whose
+/// text the message already holds (`"file: cannot read: No such file"` over the I/O error)
+/// is not repeated.
+#[must_use]
+pub fn error_chain(e: &anyhow::Error) -> String {
+    let mut parts: Vec<String> = Vec::new();
+    for cause in e.chain() {
+        let msg = cause.to_string().trim().to_owned();
+        if parts.iter().any(|p| p.contains(&msg)) {
+            continue;
+        }
+        // A cause that restates its context ("file: …" under "file") replaces it.
+        if let Some(last) = parts.last_mut()
+            && msg.starts_with(last.as_str())
+        {
+            *last = msg;
+            continue;
+        }
+        parts.push(msg);
+    }
+    parts.join(": ")
+}
+
 fn load_cycle(spec: &str) -> anyhow::Result<DriveCycle> {
     if let Some(c) = builtin_cycle(spec) {
         return Ok(c?);
@@ -264,13 +309,27 @@ pub fn cmd_cycle(
     format: Format,
     out: &mut impl std::io::Write,
 ) -> anyhow::Result<()> {
+    let loaded = vehicles
+        .iter()
+        .map(|p| load_vehicle(p))
+        .collect::<Result<Vec<_>, _>>()?;
+    cmd_cycle_loaded(cycle, loaded, payload_kg, format, out)
+}
+
+/// `cycle` for vehicles already loaded (named files, a folder or the bundled set).
+pub fn cmd_cycle_loaded(
+    cycle: &str,
+    vehicles: Vec<LoadedVehicle>,
+    payload_kg: f64,
+    format: Format,
+    out: &mut impl std::io::Write,
+) -> anyhow::Result<()> {
     if !(payload_kg.is_finite() && (0.0..=5000.0).contains(&payload_kg)) {
         bail!("--payload-kg {payload_kg}: must be between 0 and 5000 kg");
     }
     let cycle = load_cycle(cycle)?;
     let mut results = Vec::new();
-    for path in vehicles {
-        let v = load_vehicle(path)?;
+    for v in vehicles {
         results.push((run_cycle(&cycle, &v, payload_kg), v));
     }
     let text = match format {
@@ -282,6 +341,11 @@ pub fn cmd_cycle(
 }
 
 pub fn cmd_vehicles(paths: &[PathBuf], out: &mut impl std::io::Write) -> anyhow::Result<()> {
+    if paths.is_empty() {
+        let rows: Vec<_> = bundled_vehicles()?.into_iter().map(Ok).collect();
+        out.write_all(report::vehicles_table(&rows).as_bytes())?;
+        return Ok(());
+    }
     let mut files = Vec::new();
     for p in paths {
         if p.is_dir() {

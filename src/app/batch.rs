@@ -25,6 +25,7 @@ use super::headless::{HeadlessSinks, replay_file};
 use super::setup::SimOptions;
 use super::sweep::SweepKey;
 use crate::ingest::decode::{DecodeOptions, Decoders};
+use crate::ingest::source::file::looks_like_input;
 use crate::sim::engine::{EngineConfig, HistoryConfig, RunSummary, SourceSummary, VehicleSetup};
 use crate::sim::run::VehicleSummary;
 
@@ -121,7 +122,8 @@ pub fn collect_recordings(paths: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
             let path = entry.path();
             if path.is_dir() {
                 walk(&path, out)?;
-            } else if is_recording_name(&path) {
+            } else if is_recording_name(&path) && looks_like_input(&path) {
+                // by content too: drive-cycle and EPA CSVs share the ending
                 out.push(path);
             }
         }
@@ -130,7 +132,14 @@ pub fn collect_recordings(paths: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
     let mut out = Vec::new();
     for p in paths {
         if p.is_dir() {
+            let before = out.len();
             walk(p, &mut out)?;
+            anyhow::ensure!(
+                out.len() > before,
+                "{}: no recordings in this folder (endings {})",
+                p.display(),
+                RECORDING_EXTENSIONS.join(", ")
+            );
         } else {
             // A missing file becomes an error row, not a stop.
             out.push(p.clone());
@@ -321,6 +330,8 @@ fn write_csv_row(out: &mut String, cells: &[Cell]) {
         }
         match c {
             // Shortest round-trip form: exact, and the same on every machine and thread count.
+            // `-0` reads as a sign error in a spreadsheet: a zero is written `0`.
+            Cell::Num(x) if *x == 0.0 => out.push('0'),
             Cell::Num(x) => {
                 let _ = write!(out, "{x}");
             }
@@ -339,7 +350,8 @@ fn write_json_row(out: &mut String, names: &[String], cells: &[Cell]) {
     for (name, c) in names.iter().zip(cells) {
         let v = match c {
             Cell::Num(x) => {
-                serde_json::Number::from_f64(*x).map_or(serde_json::Value::Null, Into::into)
+                // + 0.0 turns -0 into 0
+                serde_json::Number::from_f64(*x + 0.0).map_or(serde_json::Value::Null, Into::into)
             }
             Cell::Int(n) => (*n).into(),
             Cell::Text(s) => s.clone().into(),
@@ -547,4 +559,22 @@ pub fn run_batch(args: &BatchArgs, out: &mut impl Write) -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn csv_and_json_write_zero_without_a_sign() {
+        let mut out = String::new();
+        write_csv_row(
+            &mut out,
+            &[Cell::Num(-0.0), Cell::Num(-1.5), Cell::Num(0.0)],
+        );
+        assert_eq!(out, "0,-1.5,0\n");
+        let mut out = String::new();
+        write_json_row(&mut out, &["a".to_owned()], &[Cell::Num(-0.0)]);
+        assert!(out.contains(r#""a":0.0"#), "{out}");
+    }
 }

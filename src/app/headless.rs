@@ -4,7 +4,7 @@
 use std::io::Write;
 use std::path::Path;
 
-use anyhow::{Context, bail};
+use anyhow::Context;
 
 use super::pipeline::Pipeline;
 use crate::ingest::decode::Decoders;
@@ -63,26 +63,57 @@ pub fn replay_file(
     }
     let summary = pipeline.summary();
     if summary.source.fixes == 0 || pipeline.engine().steps().0 == 0 {
-        let stats = &pipeline.decoders().stats().total;
-        let reasons: Vec<String> = stats
-            .rejected_by_reason()
-            .filter(|(_, n)| *n > 0)
-            .map(|(r, n)| format!("{n} {}", r.as_str()))
-            .collect();
-        bail!(
-            "{}: nothing usable to simulate: {} frames, {} fixes, {} rejected{}",
-            path.display(),
-            summary.source.frames,
-            summary.source.fixes,
-            summary.source.rejected,
-            if reasons.is_empty() {
-                String::new()
-            } else {
-                format!(" ({})", reasons.join(", "))
-            }
-        );
+        return Err(nothing_usable(path, &pipeline, &summary));
     }
     Ok((summary, pipeline))
+}
+
+/// The error of a file without one usable fix, with the counts by reason.
+fn nothing_usable(path: &Path, pipeline: &Pipeline, summary: &RunSummary) -> anyhow::Error {
+    let stats = &pipeline.decoders().stats().total;
+    let reasons: Vec<String> = stats
+        .rejected_by_reason()
+        .filter(|(_, n)| *n > 0)
+        .map(|(r, n)| format!("{n} {}", r.as_str()))
+        .collect();
+    anyhow::anyhow!(
+        "{}: nothing usable to simulate: {} frames, {} fixes, {} rejected{}",
+        path.display(),
+        summary.source.frames,
+        summary.source.fixes,
+        summary.source.rejected,
+        if reasons.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", reasons.join(", "))
+        }
+    )
+}
+
+/// Fails as [`replay_file`] does when the file has nothing to simulate; stops reading at the
+/// first simulated step, so a good file costs almost nothing. The dashboard replay runs this
+/// first: an unusable file is an error with counts, not a "finished" screen and exit 0.
+pub fn check_usable(
+    path: &Path,
+    cfg: &EngineConfig,
+    setup: VehicleSetup,
+    decoders: Decoders,
+) -> anyhow::Result<()> {
+    let frames = open_input(path).with_context(|| format!("opening {}", path.display()))?;
+    let mut pipeline = Pipeline::new(decoders, Engine::new(cfg, vec![setup]));
+    for frame in frames {
+        let frame = frame.with_context(|| format!("reading {}", path.display()))?;
+        pipeline.push(&frame);
+        if pipeline.engine().steps().0 > 0 {
+            return Ok(());
+        }
+    }
+    pipeline.finish();
+    let summary = pipeline.summary();
+    if summary.source.fixes == 0 || pipeline.engine().steps().0 == 0 {
+        return Err(nothing_usable(path, &pipeline, &summary));
+    }
+    Ok(())
 }
 
 /// Writes a snapshot line each time data time crosses the next multiple of `every_s`.

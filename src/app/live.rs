@@ -35,14 +35,40 @@ pub struct RecordArgs {
     /// Record into this file name inside the recordings folder (default: `<date-time>.jsonl`).
     #[arg(long, value_name = "NAME")]
     pub record: Option<String>,
-    /// The recordings folder (nothing is written outside it).
+    /// The recordings folder (nothing is written outside it); default:
+    /// `$XDG_DATA_HOME/evshadow/recordings` (`~/.local/share/evshadow/recordings`).
     #[arg(
         long,
-        default_value = "recordings",
+        default_value_os_t = default_recordings_dir(),
+        hide_default_value = true,
         env = "EVSHADOW_RECORDINGS",
         hide_env_values = true
     )]
     pub recordings_dir: PathBuf,
+}
+
+/// The user's data folder, not the current one: drives never mix with a checkout's bundled
+/// recordings, and land in one place whichever folder `listen` runs in.
+#[must_use]
+pub fn default_recordings_dir() -> PathBuf {
+    recordings_dir_from(std::env::var_os("XDG_DATA_HOME"), std::env::var_os("HOME"))
+}
+
+/// `$XDG_DATA_HOME/evshadow/recordings` (an absolute `XDG_DATA_HOME` only, as the XDG spec
+/// says), else `$HOME/.local/share/evshadow/recordings`, else `./recordings`.
+#[must_use]
+pub fn recordings_dir_from(
+    xdg_data_home: Option<std::ffi::OsString>,
+    home: Option<std::ffi::OsString>,
+) -> PathBuf {
+    xdg_data_home
+        .map(PathBuf::from)
+        .filter(|p| p.is_absolute())
+        .or_else(|| home.map(|h| PathBuf::from(h).join(".local/share")))
+        .map_or_else(
+            || PathBuf::from("recordings"),
+            |base| base.join("evshadow").join("recordings"),
+        )
 }
 
 /// What a live run listens to.
@@ -124,6 +150,7 @@ impl LiveOptions {
 pub async fn run_live(input: LiveInput, mut opts: LiveOptions) -> anyhow::Result<RunSummary> {
     let cfg = opts.sim.engine_config()?;
     let setups = opts.sim.setups()?;
+    let probe_setup = setups.first().cloned();
     let pipeline = Pipeline::new(Decoders::new(), Engine::new(&cfg, setups));
     let cancel = opts.cancel.take().unwrap_or_default();
     let mut tasks: JoinSet<anyhow::Result<()>> = JoinSet::new();
@@ -185,6 +212,9 @@ pub async fn run_live(input: LiveInput, mut opts: LiveOptions) -> anyhow::Result
             (Feed::Live { frames: frame_rx }, Some(urls.join(", ")), None)
         }
         LiveInput::Replay { file, speed } => {
+            if let Some(setup) = probe_setup {
+                super::headless::check_usable(&file, &cfg, setup, Decoders::new())?;
+            }
             let frames = crate::ingest::source::file::open_input(&file)
                 .with_context(|| format!("opening {}", file.display()))?;
             (

@@ -8,7 +8,7 @@ use anyhow::Context;
 use super::cycles::{builtin_cycle, run_cycle};
 use super::settings::RunConfigFile;
 use super::sweep::{self, Sweep, Variant};
-use super::vehicles::{LoadedVehicle, load_vehicle, vehicle_files};
+use super::vehicles::{LoadedVehicle, bundled_vehicles, load_vehicle, vehicle_files};
 use crate::sim::charger::{ChargePolicy, ChargerSpec};
 use crate::sim::cycle::DriveCycle;
 use crate::sim::engine::{EngineConfig, VehicleSetup};
@@ -20,23 +20,27 @@ pub const DRIVER_KG: f64 = 75.0;
 /// The options every simulating mode shares (replay, listen, connect, batch).
 #[derive(Clone, Debug, clap::Args)]
 pub struct SimOptions {
-    /// Vehicle file (repeatable).
-    #[arg(long = "vehicle")]
+    /// Vehicle file(s): `--vehicle a.toml b.toml` or repeated (default: the bundled set).
+    #[arg(long = "vehicle", num_args = 1.., value_name = "FILE")]
     pub vehicles: Vec<PathBuf>,
     /// Every vehicle file in a folder.
     #[arg(long = "vehicles", value_name = "DIR")]
     pub vehicles_dir: Option<PathBuf>,
     /// Payload on top of the curb mass.
-    #[arg(long, default_value_t = DRIVER_KG)]
+    #[arg(long, default_value_t = DRIVER_KG, allow_negative_numbers = true)]
     pub payload_kg: f64,
     /// State of charge at the start, %.
-    #[arg(long, default_value_t = 100.0)]
+    #[arg(long, default_value_t = 100.0, allow_negative_numbers = true)]
     pub soc_start: f64,
     /// Charging stops at this state of charge, %.
-    #[arg(long, default_value_t = 100.0)]
+    #[arg(long, default_value_t = 100.0, allow_negative_numbers = true)]
     pub charge_target: f64,
     /// A charger: LAT,LON,POWER_KW[,RADIUS_M][,ac|dc] (repeatable; DC above 22 kW unless stated).
-    #[arg(long = "charger", value_name = "LAT,LON,KW[,RADIUS_M][,ac|dc]")]
+    #[arg(
+        long = "charger",
+        value_name = "LAT,LON,KW[,RADIUS_M][,ac|dc]",
+        allow_hyphen_values = true
+    )]
     pub chargers: Vec<String>,
     /// Charge at every stop longer than N minutes at P kW: `N,P` (e.g. `30,11`).
     #[arg(long = "charge-policy", value_name = "MIN,KW")]
@@ -99,19 +103,15 @@ pub enum HvacChoice {
     Model,
 }
 
-/// The vehicles a run uses when none are named: the bundled folder, else the paper's four.
-pub const DEFAULT_VEHICLES_DIR: &str = "vehicles";
-
 impl SimOptions {
+    /// The vehicle files named by `--vehicle` and `--vehicles DIR` (empty: none named).
     pub fn vehicle_paths(&self) -> anyhow::Result<Vec<PathBuf>> {
-        let mut paths = self.vehicles.clone();
-        if let Some(dir) = &self.vehicles_dir {
-            paths.extend(vehicle_files(dir).with_context(|| format!("listing {}", dir.display()))?);
-        }
-        if paths.is_empty() {
-            anyhow::bail!("no vehicles: give --vehicle FILE (repeatable) or --vehicles DIR");
-        }
-        Ok(paths)
+        named_vehicle_paths(&self.vehicles, self.vehicles_dir.as_deref())
+    }
+
+    /// The named vehicles loaded, or the bundled set when none are named.
+    pub fn loaded_vehicles(&self) -> anyhow::Result<Vec<LoadedVehicle>> {
+        load_named_or_bundled(&self.vehicles, self.vehicles_dir.as_deref())
     }
 
     /// The run config file (see [`RunConfigFile::load`]), read once.
@@ -183,11 +183,7 @@ impl SimOptions {
     /// Every vehicle at every sweep point (one each without a sweep), validated and named.
     pub fn variants(&self) -> anyhow::Result<Vec<Variant>> {
         let sweep = self.sweep()?;
-        let loaded: Vec<LoadedVehicle> = self
-            .vehicle_paths()?
-            .iter()
-            .map(|p| load_vehicle(p))
-            .collect::<Result<_, _>>()?;
+        let loaded = self.loaded_vehicles()?;
         Ok(sweep::expand(&loaded, &sweep, self.payload_kg)?)
     }
 
@@ -223,6 +219,33 @@ impl SimOptions {
             run: self.run_config(reference_consumption_wh_per_km(v, payload_kg))?,
         })
     }
+}
+
+/// `--vehicle` files then every file of `--vehicles DIR` (an empty folder is an error).
+pub fn named_vehicle_paths(
+    files: &[PathBuf],
+    dir: Option<&std::path::Path>,
+) -> anyhow::Result<Vec<PathBuf>> {
+    let mut paths = files.to_vec();
+    if let Some(dir) = dir {
+        paths.extend(vehicle_files(dir).with_context(|| format!("--vehicles {}", dir.display()))?);
+    }
+    Ok(paths)
+}
+
+/// The named vehicles loaded; none named: the bundled set compiled into the binary.
+pub fn load_named_or_bundled(
+    files: &[PathBuf],
+    dir: Option<&std::path::Path>,
+) -> anyhow::Result<Vec<LoadedVehicle>> {
+    let paths = named_vehicle_paths(files, dir)?;
+    if paths.is_empty() {
+        return Ok(bundled_vehicles()?);
+    }
+    Ok(paths
+        .iter()
+        .map(|p| load_vehicle(p))
+        .collect::<Result<_, _>>()?)
 }
 
 /// The vehicle's reference consumption for range estimates: WLTC at the battery with its base

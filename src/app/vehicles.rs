@@ -119,13 +119,62 @@ pub fn load_vehicle(path: &Path) -> Result<LoadedVehicle, VehicleError> {
     })
 }
 
+/// The vehicle and map files of `vehicles/`, compiled in by `build.rs`.
+mod bundled {
+    include!(concat!(env!("OUT_DIR"), "/bundled_vehicles.rs"));
+}
+
+/// How reports name a bundled vehicle file: `vehicles/<name> (bundled)`.
+fn bundled_label(name: &str) -> String {
+    format!("vehicles/{name} (bundled)")
+}
+
+/// The bundled vehicles (every file of `vehicles/` at build time), used when none are given:
+/// they work from any folder and after `cargo install`.
+pub fn bundled_vehicles() -> Result<Vec<LoadedVehicle>, VehicleError> {
+    bundled::VEHICLES
+        .iter()
+        .map(|(name, text)| {
+            let file = bundled_label(name);
+            let params = parse_vehicle(text, &file)?;
+            let drive = match &params.motor.map_file {
+                Some(map_file) => {
+                    let wanted = Path::new(map_file).file_name().and_then(|n| n.to_str());
+                    let (map_name, map_text) = bundled::MAPS
+                        .iter()
+                        .find(|(n, _)| Some(*n) == wanted)
+                        .ok_or_else(|| VehicleError::Map {
+                            file: file.clone(),
+                            message: format!("{map_file} is not a bundled map"),
+                        })?;
+                    let map = parse_map(map_text, &bundled_label(&format!("maps/{map_name}")))?;
+                    Arc::new(DriveEfficiency::from_map(&map))
+                }
+                None => resolve_drive(&params, Path::new("."), &file)?,
+            };
+            Ok(LoadedVehicle {
+                params,
+                file,
+                drive,
+            })
+        })
+        .collect()
+}
+
 /// Every `*.toml` directly in `dir` (not `maps/`), sorted by file name for a stable order.
+/// A folder without any is an error: a typo in a path must not run nothing and succeed.
 pub fn vehicle_files(dir: &Path) -> std::io::Result<Vec<PathBuf>> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(dir)?
         .filter_map(Result::ok)
         .map(|e| e.path())
         .filter(|p| p.is_file() && p.extension().is_some_and(|x| x == "toml"))
         .collect();
+    if files.is_empty() {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::NotFound,
+            "no vehicle files (*.toml) in this folder",
+        ));
+    }
     files.sort();
     Ok(files)
 }

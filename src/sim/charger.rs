@@ -68,8 +68,12 @@ fn default_radius() -> f64 {
 
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum ChargerError {
-    #[error("`{0}`: expected LAT,LON,POWER_KW[,RADIUS_M][,ac|dc]")]
-    Shape(String),
+    /// Wrong number or kind of fields; `expected` is the option's format.
+    #[error("`{input}`: expected {expected}")]
+    Shape {
+        input: String,
+        expected: &'static str,
+    },
     #[error("`{input}`: {field} `{value}` is not a number")]
     Number {
         input: String,
@@ -90,8 +94,12 @@ impl ChargerSpec {
     /// Parses `LAT,LON,POWER_KW[,RADIUS_M][,ac|dc]` (the `--charger` option).
     pub fn parse_cli(s: &str) -> Result<Self, ChargerError> {
         let fields: Vec<&str> = s.split(',').map(str::trim).collect();
+        let shape = || ChargerError::Shape {
+            input: s.to_owned(),
+            expected: "LAT,LON,POWER_KW[,RADIUS_M][,ac|dc]",
+        };
         if !(3..=5).contains(&fields.len()) {
-            return Err(ChargerError::Shape(s.to_owned()));
+            return Err(shape());
         }
         let num = |i: usize, field: &'static str| -> Result<f64, ChargerError> {
             fields[i]
@@ -117,7 +125,7 @@ impl ChargerSpec {
                 "ac" => c.kind = Some(ChargerKind::Ac),
                 "dc" => c.kind = Some(ChargerKind::Dc),
                 _ if i == 3 => c.radius_m = num(3, "RADIUS_M")?,
-                _ => return Err(ChargerError::Shape(s.to_owned())),
+                _ => return Err(shape()),
             }
         }
         c.validate().map_err(|problem| ChargerError::Range {
@@ -167,6 +175,10 @@ impl ChargePolicy {
     /// Parses `MINUTES,POWER_KW[,ac|dc]`.
     pub fn parse_cli(s: &str) -> Result<Self, ChargerError> {
         let fields: Vec<&str> = s.split(',').map(str::trim).collect();
+        let shape = || ChargerError::Shape {
+            input: s.to_owned(),
+            expected: "MINUTES,POWER_KW[,ac|dc] (e.g. `30,11`: stops over 30 min charge at 11 kW)",
+        };
         let num = |i: usize, field: &'static str| -> Result<f64, ChargerError> {
             fields[i]
                 .parse::<f64>()
@@ -183,9 +195,9 @@ impl ChargePolicy {
             3 => match fields[2].to_ascii_lowercase().as_str() {
                 "ac" => Some(ChargerKind::Ac),
                 "dc" => Some(ChargerKind::Dc),
-                _ => return Err(ChargerError::Shape(s.to_owned())),
+                _ => return Err(shape()),
             },
-            _ => return Err(ChargerError::Shape(s.to_owned())),
+            _ => return Err(shape()),
         };
         let p = ChargePolicy {
             min_stop_min: num(0, "MINUTES")?,

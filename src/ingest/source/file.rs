@@ -108,6 +108,26 @@ pub fn open_input(path: &Path) -> Result<InputFrames<BufReader<File>>, InputErro
     )
 }
 
+/// Does the file start like an input we replay (recording, NMEA, JSON lines, Sensor Logger or
+/// `GnssLogger` export)? A folder walk uses this to pass over drive-cycle and data CSVs.
+#[must_use]
+pub fn looks_like_input(path: &Path) -> bool {
+    let Ok(file) = File::open(path) else {
+        return false;
+    };
+    let mut input = BufReader::new(file);
+    let mut lines = Vec::new();
+    for _ in 0..DETECT_LINES {
+        let mut line = Vec::new();
+        match input.read_until(b'\n', &mut line) {
+            Ok(0) | Err(_) => break,
+            Ok(_) => lines.push(trim_line(&line).to_vec()),
+        }
+    }
+    let refs: Vec<&[u8]> = lines.iter().map(Vec::as_slice).collect();
+    detect(&refs) != InputKind::Unknown
+}
+
 /// Like [`open_input`], for any buffered reader.
 pub fn read_input<R: BufRead>(
     mut input: R,

@@ -37,8 +37,10 @@ pub struct MassParams {
 }
 
 /// Road load: either the paper's physical coefficients or coast-down coefficients.
+/// Read through [`RoadLoadTable`], so a typo names the field (an untagged enum would only say
+/// "did not match any variant").
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(untagged, deny_unknown_fields)]
+#[serde(untagged, try_from = "RoadLoadTable")]
 pub enum RoadLoad {
     Physical {
         drag_coefficient: f64,
@@ -51,6 +53,81 @@ pub enum RoadLoad {
         f1_n_per_mps: f64,
         f2_n_per_mps2: f64,
     },
+}
+
+/// The `[road_load]` table as written: every key of both forms, unknown keys refused by name.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RoadLoadTable {
+    drag_coefficient: Option<f64>,
+    frontal_area_m2: Option<f64>,
+    rolling_resistance_coefficient: Option<f64>,
+    f0_n: Option<f64>,
+    f1_n_per_mps: Option<f64>,
+    f2_n_per_mps2: Option<f64>,
+}
+
+impl TryFrom<RoadLoadTable> for RoadLoad {
+    type Error = String;
+
+    fn try_from(t: RoadLoadTable) -> Result<Self, String> {
+        let physical = [
+            ("drag_coefficient", t.drag_coefficient),
+            ("frontal_area_m2", t.frontal_area_m2),
+            (
+                "rolling_resistance_coefficient",
+                t.rolling_resistance_coefficient,
+            ),
+        ];
+        let coast = [
+            ("f0_n", t.f0_n),
+            ("f1_n_per_mps", t.f1_n_per_mps),
+            ("f2_n_per_mps2", t.f2_n_per_mps2),
+        ];
+        let given = |keys: &[(&str, Option<f64>)]| keys.iter().any(|(_, v)| v.is_some());
+        let missing = |keys: &[(&'static str, Option<f64>)]| -> Vec<&'static str> {
+            keys.iter()
+                .filter(|(_, v)| v.is_none())
+                .map(|(k, _)| *k)
+                .collect()
+        };
+        match (given(&physical), given(&coast)) {
+            (true, true) => Err(
+                "give either drag_coefficient, frontal_area_m2, rolling_resistance_coefficient \
+                 or f0_n, f1_n_per_mps, f2_n_per_mps2, not both"
+                    .into(),
+            ),
+            (false, false) => Err(
+                "needs drag_coefficient, frontal_area_m2, rolling_resistance_coefficient \
+                 (or coast-down f0_n, f1_n_per_mps, f2_n_per_mps2)"
+                    .into(),
+            ),
+            (true, false) => match (
+                t.drag_coefficient,
+                t.frontal_area_m2,
+                t.rolling_resistance_coefficient,
+            ) {
+                (
+                    Some(drag_coefficient),
+                    Some(frontal_area_m2),
+                    Some(rolling_resistance_coefficient),
+                ) => Ok(RoadLoad::Physical {
+                    drag_coefficient,
+                    frontal_area_m2,
+                    rolling_resistance_coefficient,
+                }),
+                _ => Err(format!("missing {}", missing(&physical).join(", "))),
+            },
+            (false, true) => match (t.f0_n, t.f1_n_per_mps, t.f2_n_per_mps2) {
+                (Some(f0_n), Some(f1_n_per_mps), Some(f2_n_per_mps2)) => Ok(RoadLoad::CoastDown {
+                    f0_n,
+                    f1_n_per_mps,
+                    f2_n_per_mps2,
+                }),
+                _ => Err(format!("missing {}", missing(&coast).join(", "))),
+            },
+        }
+    }
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
