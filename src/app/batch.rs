@@ -112,6 +112,11 @@ fn is_recording_name(path: &Path) -> bool {
     })
 }
 
+fn is_csv(path: &Path) -> bool {
+    path.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
+}
+
 pub fn collect_recordings(paths: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
     fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> anyhow::Result<()> {
         for entry in std::fs::read_dir(dir).with_context(|| format!("listing {}", dir.display()))? {
@@ -122,8 +127,9 @@ pub fn collect_recordings(paths: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
             let path = entry.path();
             if path.is_dir() {
                 walk(&path, out)?;
-            } else if is_recording_name(&path) && looks_like_input(&path) {
-                // by content too: drive-cycle and EPA CSVs share the ending
+            } else if is_recording_name(&path) && (!is_csv(&path) || looks_like_input(&path)) {
+                // A CSV by content too: drive-cycle and EPA tables share the ending. Any
+                // other broken file stays in, to become an error row.
                 out.push(path);
             }
         }
