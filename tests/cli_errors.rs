@@ -152,8 +152,18 @@ fn a_folder_walk_skips_cycle_and_epa_csvs() {
     assert!(!found.is_empty());
     for p in &found {
         let s = p.display().to_string();
-        assert!(!s.contains("cycles") && !s.contains("epa"), "{s}");
+        assert!(
+            !s.contains("cycles") && !s.contains("epa") && !s.contains("truth"),
+            "{s}"
+        );
     }
+    // the drive logs (CSV too) are recordings
+    assert!(
+        found
+            .iter()
+            .any(|p| p.display().to_string().contains("tum-i3-Trip")),
+        "{found:?}"
+    );
 }
 
 #[test]
