@@ -364,8 +364,8 @@ async fn the_dashboard_replays_a_drive_log_to_the_end() {
         (aux - (I3_BASE_W + 2000.0) * 100.0 / 3600.0).abs() < 0.01,
         "{aux}"
     );
-    let screen = format!("{:?}", terminal.backend().buffer());
-    assert!(screen.contains("BMW i3"), "{screen}");
+    // (What the screen last drew races with the quit key; the dashboard's rendering of
+    // vehicles is covered by tests/tui_render.rs.)
 }
 
 mod props {

@@ -181,9 +181,12 @@ impl PipelineTask {
                 }
                 () = tokio::time::sleep(replay_wait), if replay.as_ref().is_some_and(Pacer::active) => {
                     if let Some(r) = replay.as_mut() {
+                        let was_finished = r.finished;
                         let n = r.push_due(&mut pipeline)?;
                         rate.count(n);
-                        dirty |= n > 0;
+                        // The end of the file can come in a call that pushes nothing: the
+                        // dashboard must still learn that the replay finished.
+                        dirty |= n > 0 || r.finished != was_finished;
                     }
                 }
                 _ = tick.tick() => {
