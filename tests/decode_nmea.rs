@@ -541,3 +541,27 @@ fn one_fix_per_epoch_with_precedence() {
     assert_eq!(d.stats().total.sentences_ok, 7);
     assert_eq!(d.stats().sources[0].format, Some(Format::Nmea));
 }
+
+/// GGA says 08 in use; two GSA lists (GPS, GLONASS) name 16 and the one GPGSV round shows 11.
+/// The receiver's own count wins, and a "visible" below "used" is no sky view (n/a).
+#[test]
+fn satellites_used_come_from_gga_and_never_exceed_visible() {
+    let lines = [
+        with_checksum("GPGGA,120000.00,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,"),
+        with_checksum("GNGSA,A,3,01,02,03,04,05,06,07,08,,,,,1.8,0.9,1.5"),
+        with_checksum("GNGSA,A,3,65,66,67,68,69,70,71,72,,,,,1.8,0.9,1.5"),
+        with_checksum("GPGSV,3,1,11,01,40,083,46,02,17,308,41,03,07,344,39,04,22,228,45"),
+        with_checksum("GPRMC,120000.00,A,4807.038,N,01131.000,E,000.0,000.0,010120,,,A"),
+        with_checksum("GPGGA,120001.00,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,"),
+    ];
+    let refs: Vec<&[u8]> = lines.iter().map(String::as_bytes).collect();
+    let s = decode_lines(&mut Decoders::new(), &refs);
+    let sky = skies(&s);
+    assert!(!sky.is_empty(), "{s:?}");
+    assert_eq!(sky[0].satellites_used, Some(8));
+    assert_eq!(sky[0].satellites_visible, Some(11));
+    assert_eq!(
+        evshadow::tui::format::satellites(Some(16), Some(11)),
+        "16/n/a"
+    );
+}

@@ -51,6 +51,31 @@ both_sizes!(driving, testing::driving(3));
 both_sizes!(parked, testing::parked(3));
 both_sizes!(charging, testing::charging(3));
 both_sizes!(depleted, testing::depleted(3));
+
+/// An empty battery shows no regeneration and no energy used beyond the battery.
+/// (the fixture: `testing::depleted`, vehicle 1 asks −5 kW of braking and 1.2 kWh beyond empty)
+#[test]
+fn a_depleted_card_stays_within_the_battery() {
+    let snap = testing::depleted(3);
+    let s = screen(&draw(80, 24, &live(&snap), &snap));
+    let card: Vec<&str> = s.lines().map(|l| l.get(..90).unwrap_or(l)).collect();
+    let first = card.join("\n");
+    assert!(first.contains("battery empty"), "{first}");
+    // the fixture battery holds 12.8 kWh; the drive needed 1.2 kWh more
+    assert!(first.contains("12.80 kWh · short 1.20"), "{first}");
+    assert!(!first.contains("14.00"), "{first}");
+    assert!(!s.contains("regen"), "{s}");
+}
+
+/// Long names lose their parenthesis before being cut.
+#[test]
+fn long_names_are_shortened_sensibly() {
+    let mut snap = testing::driving(3);
+    snap.vehicles[0].name = "Chevrolet Bolt EV (2020, 66 kWh)".to_owned();
+    let s = screen(&draw(80, 24, &live(&snap), &snap));
+    assert!(s.contains("1 Chevrolet Bolt EV "), "{s}");
+    assert!(!s.contains("(2020, 66"), "{s}");
+}
 both_sizes!(offline, testing::offline(3));
 both_sizes!(many_vehicles, testing::driving(12));
 both_sizes!(eight_vehicles, testing::driving(8));

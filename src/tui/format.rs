@@ -57,9 +57,11 @@ pub fn hdop(hdop: Option<f64>) -> String {
     or_na(hdop, |h| format!("{h:.1}"))
 }
 
-/// Satellites used/visible: `9/14`, `9/n/a`, or `n/a`.
+/// Satellites used/visible: `9/14`, `9/n/a`, or `n/a`. A visible count below the used one
+/// is a partial sky view and prints `n/a`.
 #[must_use]
 pub fn satellites(used: Option<u32>, visible: Option<u32>) -> String {
+    let visible = visible.filter(|v| used.is_none_or(|u| *v >= u));
     match (used, visible) {
         (None, None) => NA.to_owned(),
         (u, v) => format!(
@@ -82,6 +84,26 @@ pub fn fix_quality(quality: Option<FixQuality>) -> &'static str {
         Some(FixQuality::RtkFloat) => "RTK float",
         Some(FixQuality::DeadReckoning) => "dead reckoning",
     }
+}
+
+/// A vehicle name in `width` columns: whole if it fits, else without its parenthesis
+/// (`Chevrolet Bolt EV (2020, 66 kWh)` → `Chevrolet Bolt EV`), else cut with `…`.
+#[must_use]
+pub fn fit_name(name: &str, width: usize) -> String {
+    let len = |s: &str| s.chars().count();
+    if len(name) <= width {
+        return name.to_owned();
+    }
+    let short = name.split(" (").next().unwrap_or(name).trim_end();
+    if len(short) <= width {
+        return short.to_owned();
+    }
+    if width == 0 {
+        return String::new();
+    }
+    let mut cut: String = short.chars().take(width - 1).collect();
+    cut.push('…');
+    cut
 }
 
 /// Elapsed time as `H:MM:SS`.
@@ -232,6 +254,15 @@ mod tests {
         assert_eq!(soc_pct(0.764), "76 %");
         assert_eq!(soc_pct(1.2), "100 %");
         assert_eq!(wh_per_km(Some(153.6)), "154 Wh/km");
+    }
+
+    #[test]
+    fn names_fit() {
+        let bolt = "Chevrolet Bolt EV (2020, 66 kWh)";
+        assert_eq!(fit_name(bolt, 40), bolt);
+        assert_eq!(fit_name(bolt, 20), "Chevrolet Bolt EV");
+        assert_eq!(fit_name(bolt, 10), "Chevrolet…");
+        assert_eq!(fit_name(bolt, 0), "");
     }
 
     #[test]

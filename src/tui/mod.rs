@@ -159,9 +159,11 @@ where
     let now = Instant::now();
     ui.expire_notice(now);
     ui.link = Some(fresh.view(latest, ui.replay, now));
-    terminal
+    let area = terminal
         .draw(|f| render::render(f, ui, snap))
-        .context("drawing the dashboard")?;
+        .context("drawing the dashboard")?
+        .area;
+    ui.visible = render::visible_vehicles(area, ui, snap.vehicles.len());
     Ok(now)
 }
 

@@ -120,6 +120,21 @@ pub fn render(frame: &mut Frame, ui: &UiState, snap: &Snapshot) {
     }
 }
 
+/// The vehicles `render` shows in a frame of `area` (`first..end`), for the number keys.
+#[must_use]
+pub fn visible_vehicles(area: Rect, ui: &UiState, n: usize) -> std::ops::Range<usize> {
+    if area.width < MIN_WIDTH || area.height < MIN_HEIGHT {
+        return 0..0;
+    }
+    let [_, body, _] = area.layout(&Layout::vertical([
+        Constraint::Length(header::HEIGHT),
+        Constraint::Fill(1),
+        Constraint::Length(1),
+    ]));
+    let plan = BodyPlan::new(body, n, ui.selected, ui.view);
+    plan.first..plan.end
+}
+
 fn too_small(frame: &mut Frame, area: Rect) {
     let lines = vec![
         Line::styled("Terminal too small", theme::ALERT),

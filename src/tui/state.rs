@@ -54,7 +54,11 @@ pub enum Action {
     Back,
     SelectNext,
     SelectPrev,
+    /// The n-th vehicle on screen (0-based).
     Select(usize),
+    /// Next / previous page of vehicle cards.
+    NextPage,
+    PrevPage,
     ToggleDetail,
     ToggleFreeze,
     /// Next heating level for the selected vehicle, or (all) set that level on every vehicle.
@@ -141,6 +145,9 @@ pub struct UiState {
     pub link: Option<LinkView>,
     /// The last accepted snapshot said a recording is being written.
     pub recording: bool,
+    /// The vehicles on screen (set by the loop after each draw); number keys pick among them,
+    /// so vehicles beyond 9 are reachable page by page. Empty: all, from the first.
+    pub visible: std::ops::Range<usize>,
     pub chart_window_s: f64,
     max_aux_level: u8,
     aux: Vec<AuxLevels>,
@@ -164,6 +171,7 @@ impl UiState {
             last_event: None,
             link: None,
             recording: false,
+            visible: 0..0,
             chart_window_s: opts.chart_window_s,
             max_aux_level: opts.max_aux_level,
             aux: Vec::new(),
@@ -226,8 +234,25 @@ impl UiState {
             }
             Action::SelectNext if n > 0 => self.selected = (self.selected + 1) % n,
             Action::SelectPrev if n > 0 => self.selected = (self.selected + n - 1) % n,
-            Action::Select(i) if i < n => self.selected = i,
-            Action::SelectNext | Action::SelectPrev | Action::Select(_) => {}
+            Action::Select(i) => {
+                // the i-th card shown (the first page when nothing is drawn yet)
+                let idx = self.visible.start + i;
+                if idx < n && (self.visible.is_empty() || idx < self.visible.end) {
+                    self.selected = idx;
+                }
+            }
+            Action::NextPage if n > 0 => {
+                self.selected = if self.visible.is_empty() {
+                    self.selected
+                } else {
+                    self.visible.end.min(n - 1)
+                };
+            }
+            Action::PrevPage if n > 0 => {
+                let page = self.visible.len().max(1);
+                self.selected = self.visible.start.saturating_sub(page);
+            }
+            Action::SelectNext | Action::SelectPrev | Action::NextPage | Action::PrevPage => {}
             Action::ToggleDetail => {
                 self.view = match self.view {
                     View::Charts => View::Detail,
@@ -358,6 +383,31 @@ mod tests {
         // out of range: ignored
         ui.apply(Action::Select(7));
         assert_eq!(ui.selected, 1);
+    }
+
+    #[test]
+    fn number_keys_pick_on_the_visible_page() {
+        let mut ui = UiState::new(&UiOptions::default());
+        let many = Snapshot {
+            vehicles: vec![VehicleSnapshot::default(); 30],
+            ..Snapshot::default()
+        };
+        ui.observe(&many);
+        ui.visible = 0..9;
+        ui.apply(Action::NextPage);
+        assert_eq!(ui.selected, 9);
+        ui.visible = 9..18;
+        ui.apply(Action::Select(2));
+        assert_eq!(ui.selected, 11);
+        // a number beyond the page does nothing
+        ui.visible = 27..30;
+        ui.apply(Action::Select(5));
+        assert_eq!(ui.selected, 11);
+        ui.apply(Action::Select(2));
+        assert_eq!(ui.selected, 29);
+        ui.visible = 18..27;
+        ui.apply(Action::PrevPage);
+        assert_eq!(ui.selected, 9);
     }
 
     #[test]

@@ -280,8 +280,15 @@ pub fn depleted(n: usize) -> Snapshot {
         v.state_duration_s = 180.0;
         v.soc = 0.0;
         v.range_km = 0.0;
-        v.battery_wh = 0.0;
-        v.power = PowerBreakdown::default();
+        v.energy_left_wh = 0.0;
+        // the drive needed 1.2 kWh more than the 16 kWh battery had
+        v.energy_wh = v.battery_wh + 1_200.0;
+        v.energy_short_wh = 1_200.0;
+        // the model still computes the demand (here braking): an empty car shows none of it
+        v.power = PowerBreakdown {
+            battery_w: -5_000.0,
+            ..PowerBreakdown::default()
+        };
         v.not_followed_s = 95.0;
     }
     s.source.last_warning = Some("Mitsubishi i-MiEV depleted".to_owned());

@@ -727,14 +727,18 @@ impl Epoch {
             return None;
         }
         let fixpart = self.gga.or(self.gns);
+        // The receiver's own count (GGA/GNS) first: GSA lists repeat per constellation and
+        // some receivers send them twice an epoch, so their sum can exceed what is in use.
+        let used = fixpart
+            .and_then(|g| g.sats)
+            .or(self.gsa_seen.then_some(self.gsa_used));
+        let visible: Option<u32> =
+            (self.gsv_len > 0).then(|| self.gsv[..self.gsv_len].iter().map(|g| g.1).sum());
         Some(SkySample {
             time,
-            satellites_visible: (self.gsv_len > 0)
-                .then(|| self.gsv[..self.gsv_len].iter().map(|g| g.1).sum()),
-            satellites_used: self
-                .gsa_seen
-                .then_some(self.gsa_used)
-                .or(fixpart.and_then(|g| g.sats)),
+            // Fewer visible than used: GSV covered only some constellations, not a sky view.
+            satellites_visible: visible.filter(|v| used.is_none_or(|u| *v >= u)),
+            satellites_used: used,
             hdop: self.gsa_hdop.or(fixpart.and_then(|g| g.hdop)),
             pdop: self.gsa_pdop,
         })

@@ -32,7 +32,7 @@ impl Widget for &Footer<'_> {
     fn render(self, area: Rect, buf: &mut Buffer) {
         let right = self
             .page
-            .map(|(first, end, n)| format!(" vehicles {}–{} of {n} ◀▶", first + 1, end));
+            .map(|(first, end, n)| format!(" vehicles {}–{} of {n} · PgDn ", first + 1, end));
         let right_w = right
             .as_ref()
             .map_or(0, |s| Line::raw(s.as_str()).width() as u16);

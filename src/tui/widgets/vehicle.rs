@@ -48,10 +48,13 @@ impl Widget for &VehicleCard<'_> {
     fn render(self, area: Rect, buf: &mut Buffer) {
         let v = self.vehicle;
         let marker = if self.selected { "▶" } else { " " };
+        let number = format!("{} ", self.index + 1);
+        // borders, marker, number and a trailing space around the name
+        let name_w = usize::from(area.width).saturating_sub(3 + number.len() + 1);
         let title = Line::from(vec![
             Span::raw(marker),
             Span::styled(
-                format!("{} {} ", self.index + 1, v.name),
+                format!("{number}{} ", fmt::fit_name(&v.name, name_w)),
                 Style::new()
                     .fg(theme::vehicle_colour(self.index))
                     .patch(theme::BOLD),
@@ -85,7 +88,9 @@ impl Widget for &VehicleCard<'_> {
         let w = inner.width;
         let bar_w = w.saturating_sub((LABEL_W + VALUE_W + 1) as u16);
 
-        let p = v.power.battery_w;
+        let depleted = v.state == VehicleState::Depleted;
+        // An empty battery delivers nothing: no traction, no "regeneration" of a car not driven.
+        let p = if depleted { 0.0 } else { v.power.battery_w };
         // Negative battery power is energy going in: regeneration, or a charger when charging.
         let (arrow, arrow_style) = if p < 0.0 && v.state == VehicleState::Charging {
             ("◀ charge", theme::REGEN)
@@ -113,7 +118,11 @@ impl Widget for &VehicleCard<'_> {
             ]),
             Line::from(vec![
                 Span::styled(format!("{:<LABEL_W$}", "power"), theme::LABEL),
-                Span::styled(format!("{:>9}", fmt::power_kw(p)), theme::BOLD),
+                if depleted {
+                    Span::styled("  battery empty", theme::ALERT)
+                } else {
+                    Span::styled(format!("{:>9}", fmt::power_kw(p)), theme::BOLD)
+                },
                 Span::raw(" "),
                 Span::styled(arrow, arrow_style),
             ]),
@@ -136,11 +145,20 @@ impl Widget for &VehicleCard<'_> {
                 bar_w,
                 theme::soc(v.soc),
             ),
-            Line::raw(format!(
-                "{} · {}",
-                fmt::wh_per_km(v.consumption_wh_per_km),
-                fmt::kwh(v.energy_wh)
-            )),
+            if depleted {
+                // what the battery gave, and what the drive needed beyond it
+                Line::raw(format!(
+                    "{} · short {:.2}",
+                    fmt::kwh(v.energy_wh.min(v.battery_wh)),
+                    v.energy_short_wh / 1000.0
+                ))
+            } else {
+                Line::raw(format!(
+                    "{} · {}",
+                    fmt::wh_per_km(v.consumption_wh_per_km),
+                    fmt::kwh(v.energy_wh)
+                ))
+            },
             Line::raw(format!(
                 "stops {} · {} {} · AC {}",
                 v.charge_stops,
