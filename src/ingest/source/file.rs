@@ -125,17 +125,17 @@ pub fn looks_like_input(path: &Path) -> bool {
         }
     }
     let refs: Vec<&[u8]> = lines.iter().map(Vec::as_slice).collect();
-    if detect(&refs) != InputKind::Unknown {
-        return true;
-    }
-    // A drive log (`time_s,speed_kmh,…`) with more than a drive cycle's columns
-    // (`time_s,speed_kmh[,grade_pct]`): a cycle is run with `cycle`, not replayed.
-    refs.first().is_some_and(|h| {
-        crate::ingest::decode::drive_log::DriveLogState::from_header(h).is_some()
-            && String::from_utf8_lossy(h)
+    match detect(&refs) {
+        InputKind::Unknown => false,
+        // A drive log with more than a drive cycle's columns (`time_s,speed_kmh[,grade_pct]`):
+        // a cycle is run with `cycle`, not replayed.
+        InputKind::DriveLog => refs.first().is_some_and(|h| {
+            String::from_utf8_lossy(h)
                 .split(',')
                 .any(|c| !matches!(c.trim(), "time_s" | "speed_kmh" | "grade_pct"))
-    })
+        }),
+        _ => true,
+    }
 }
 
 /// Like [`open_input`], for any buffered reader.
