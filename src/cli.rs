@@ -73,6 +73,8 @@ pub enum Command {
     },
     /// Many recordings × many vehicles (and sweeps), in parallel: one row per pair.
     Batch(crate::app::batch::BatchArgs),
+    /// Would an EV have done my driving? A verdict per vehicle over days of recordings (HTML, Markdown or JSON).
+    Report(crate::app::verdict::ReportArgs),
     /// List and validate vehicle files (default: the bundled set).
     Vehicles {
         /// Folders of vehicle files, or single files.
@@ -257,6 +259,7 @@ pub fn run() -> anyhow::Result<()> {
         }
         Command::Epa { file, format } => cmd_epa(file.as_deref(), format, &mut stdout),
         Command::Batch(a) => crate::app::batch::run_batch(&a, &mut stdout),
+        Command::Report(a) => crate::app::verdict::run_report(&a, &mut stdout),
     }
 }
 

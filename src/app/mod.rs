@@ -15,3 +15,4 @@ pub mod settings;
 pub mod setup;
 pub mod sweep;
 pub mod vehicles;
+pub mod verdict;

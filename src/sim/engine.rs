@@ -11,6 +11,7 @@ use super::run::{HvacMode, RunConfig, VehicleCommand, VehicleRun, VehicleSummary
 use super::sample::{ClimateSample, Sample};
 use super::snapshot::{Event, MotionView, Snapshot, SourceHealth, VehicleSnapshot};
 use super::time::Timestamp;
+use super::vehicle::charging::Supply;
 use super::vehicle::{StepContext, Vehicle, VehicleModel, VehicleParams};
 
 /// One configured vehicle.
@@ -68,6 +69,12 @@ pub enum EngineCommand {
     },
     ToggleCharging {
         vehicle: usize,
+    },
+    /// Charge at once at a charger beside the recorded route (`VehicleRun::charge_en_route`).
+    ChargeEnRoute {
+        vehicle: usize,
+        supply: Supply,
+        to_soc: f64,
     },
 }
 
@@ -433,6 +440,15 @@ impl Engine {
             EngineCommand::ToggleCharging { vehicle } => {
                 if let Some(run) = self.runs.get_mut(vehicle) {
                     run.command(VehicleCommand::ToggleCharging { now });
+                }
+            }
+            EngineCommand::ChargeEnRoute {
+                vehicle,
+                supply,
+                to_soc,
+            } => {
+                if let Some(run) = self.runs.get_mut(vehicle) {
+                    run.charge_en_route(supply, to_soc);
                 }
             }
         }

@@ -122,6 +122,10 @@ pub struct ChargeStop {
     pub reason: Reason,
     pub soc_from: f64,
     pub soc_to: f64,
+    /// A stop beside the recorded route ([`VehicleRun::charge_en_route`]): its minutes are
+    /// added to the recorded timeline, not taken from a recorded stop.
+    #[serde(default)]
+    pub en_route: bool,
 }
 
 /// Where and when the battery ran empty.
@@ -584,6 +588,45 @@ impl VehicleRun {
         }
     }
 
+    /// A charge at a charger beside the recorded route, taken at once: the battery gets what
+    /// `supply` delivers from the current SOC up to `to_soc`, and the stop's duration is the
+    /// time that would take. The recorded timeline does not move (the minutes are *added* to
+    /// the day); the state stays Driving. Only while driving and below `to_soc`; a vehicle
+    /// that cannot use the supply (DC without DC charging) gets nothing. Returns the stop.
+    pub fn charge_en_route(&mut self, supply: Supply, to_soc: f64) -> Option<&ChargeStop> {
+        if self.state != VehicleState::Driving
+            || self.charging.wall_limit_w(supply) <= 0.0
+            || self.charging.finished(supply, &self.battery, to_soc)
+        {
+            return None;
+        }
+        let soc_from = self.battery.soc();
+        // A day is the longest stop one could want; the curve ends the charge long before.
+        let r = self.charging.charge(
+            &mut self.battery,
+            supply,
+            to_soc.min(self.target_soc),
+            86_400.0,
+        );
+        self.charged_wh += r.battery_wh;
+        self.charged_wall_wh += r.wall_wh;
+        self.stops.push(ChargeStop {
+            lat_deg: self.place.map(|p| p.0),
+            lon_deg: self.place.map(|p| p.1),
+            start: self.now,
+            duration_s: r.elapsed_s,
+            energy_wh: r.battery_wh,
+            wall_wh: r.wall_wh,
+            supply_kw: supply.power_w / 1000.0,
+            kind: supply.kind,
+            reason: Reason::Charger,
+            soc_from,
+            soc_to: self.battery.soc(),
+            en_route: true,
+        });
+        self.stops.last()
+    }
+
     /// The supply of a manual charge: the charger here, else the policy, else the vehicle's
     /// own AC limit (a wallbox that matches the car).
     fn manual_supply(&self) -> Supply {
@@ -723,6 +766,7 @@ impl VehicleRun {
                 reason: a.reason,
                 soc_from: a.soc_from,
                 soc_to: self.battery.soc(),
+                en_route: false,
             });
         }
         self.charge_done_at = None;
@@ -1003,6 +1047,7 @@ impl VehicleRun {
                 reason: a.reason,
                 soc_from: a.soc_from,
                 soc_to: self.battery.soc(),
+                en_route: false,
             });
         }
         let c = &self.vehicle.counters;

@@ -1,0 +1,70 @@
+//! `evshadow report` over the bundled recordings with every bundled vehicle, timed: loading
+//! the vehicles (and their WLTC reference runs), decoding and ordering the recordings, every
+//! vehicle over the whole history, the verdicts, and the HTML with its charts. Best of
+//! `--runs`. Target: under a second (issue 17).
+//!
+//! ```text
+//! cargo run --release --example perf_report -- [--runs 5]
+//! ```
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use evshadow::app::setup::SimOptions;
+use evshadow::app::verdict::{ReportArgs, ReportFormat, build, render};
+
+fn main() -> anyhow::Result<()> {
+    let args: Vec<String> = std::env::args().collect();
+    let runs: usize = args
+        .iter()
+        .position(|a| a == "--runs")
+        .and_then(|i| args.get(i + 1))
+        .map_or(Ok(5), |s| s.parse())?;
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let mut recordings: Vec<PathBuf> = std::fs::read_dir(root.join("recordings"))?
+        .filter_map(Result::ok)
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|e| e == "nmea"))
+        .collect();
+    recordings.sort();
+    let report_args = ReportArgs {
+        recordings: recordings.clone(),
+        sim: SimOptions {
+            vehicles_dir: Some(root.join("vehicles")),
+            ..SimOptions::default()
+        },
+        home_kw: 7.4,
+        home_at: None,
+        tariff: Some(root.join("tariff.example.toml")),
+        tz: None,
+        grid_g_per_kwh: 250.0,
+        ice_l_per_100km: 6.5,
+        en_route: "20,80".into(),
+        format: None,
+        out: None,
+        abrp: None,
+        accept_bad_checksum: false,
+    };
+    let mut best = f64::INFINITY;
+    let mut summary = String::new();
+    for _ in 0..runs.max(1) {
+        let t0 = Instant::now();
+        let run = build(&report_args)?;
+        let html = render(&run.report, ReportFormat::Html)?;
+        let s = t0.elapsed().as_secs_f64();
+        best = best.min(s);
+        summary = format!(
+            "{} recording(s), {} day(s), {} vehicle(s), HTML {} kB",
+            run.report.recordings.len(),
+            run.report.days,
+            run.report.vehicles.len(),
+            html.len() / 1024
+        );
+    }
+    println!(
+        "report: {summary}: best of {runs} {:.0} ms on {} core(s) (target < 1000 ms)",
+        best * 1000.0,
+        std::thread::available_parallelism().map_or(1, std::num::NonZero::get)
+    );
+    Ok(())
+}

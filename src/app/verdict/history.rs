@@ -1,0 +1,175 @@
+//! Recordings → one time-ordered history: each file decoded once (in parallel), put in order
+//! of its first fix, and checked for overlap. The vehicles then run over it one after another
+//! (`simulate.rs`), so the time between two recordings is parking, as the state machine sees
+//! any gap in the data.
+
+use std::path::{Path, PathBuf};
+
+use rayon::prelude::*;
+
+use crate::ingest::decode::{DecodeOptions, Decoders};
+use crate::ingest::source::file::open_input;
+use crate::sim::charger;
+use crate::sim::sample::Sample;
+use crate::sim::time::Timestamp;
+
+use super::tz::LocalOffset;
+
+/// 1980-01-06T00:00:00Z, the start of GPS time: no GNSS fix with a date is older.
+const GPS_EPOCH: Timestamp = Timestamp(315_964_800_000_000);
+
+/// One decoded recording.
+#[derive(Clone, Debug)]
+pub struct Recording {
+    pub path: PathBuf,
+    pub samples: Vec<Sample>,
+    /// First and last fix time.
+    pub first: Timestamp,
+    pub last: Timestamp,
+    /// First and last known position (lat, lon).
+    pub start_place: Option<(f64, f64)>,
+    pub end_place: Option<(f64, f64)>,
+    pub frames: u64,
+    pub rejected: u64,
+}
+
+/// A recording left out, and why (reported, counted; the report goes on).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Skipped {
+    pub path: PathBuf,
+    pub reason: String,
+}
+
+/// The history: recordings in time order, and those left out.
+#[derive(Clone, Debug, Default)]
+pub struct History {
+    pub recordings: Vec<Recording>,
+    pub skipped: Vec<Skipped>,
+}
+
+fn decode(path: &Path, opts: &DecodeOptions) -> Result<Recording, String> {
+    let frames = open_input(path).map_err(|e| format!("cannot open: {e}"))?;
+    let mut decoders = Decoders::with_options(opts.clone());
+    let mut samples = Vec::new();
+    let mut n = 0u64;
+    for frame in frames {
+        let frame = frame.map_err(|e| format!("cannot read: {e}"))?;
+        n += 1;
+        decoders.push(&frame, &mut samples);
+    }
+    decoders.flush(&mut samples);
+    let fixes = || {
+        samples.iter().filter_map(|s| match s {
+            Sample::Fix(f) => Some(f),
+            _ => None,
+        })
+    };
+    let place = |f: &crate::sim::sample::GpsFix| f.lat_deg.zip(f.lon_deg);
+    let (Some(first), Some(last)) = (fixes().next(), fixes().next_back()) else {
+        return Err(format!(
+            "no usable fix in {n} frames ({} rejected)",
+            decoders.stats().total.rejected_total()
+        ));
+    };
+    if first.time < GPS_EPOCH {
+        // GGA-only logs carry the time of day without a date: such a drive cannot be put on
+        // a calendar among the others.
+        return Err(
+            "its fixes have no calendar date (time of day only, e.g. GGA without RMC)".to_owned(),
+        );
+    }
+    Ok(Recording {
+        path: path.to_path_buf(),
+        first: first.time,
+        last: last.time,
+        start_place: fixes().find_map(place),
+        end_place: fixes().filter_map(place).next_back(),
+        frames: n,
+        rejected: decoders.stats().total.rejected_total(),
+        samples,
+    })
+}
+
+/// Decodes `paths` (already expanded) and orders them. A recording that cannot be read, has
+/// no fix, or starts before the previous one ends (the same drive twice, or two loggers) is
+/// skipped with its reason.
+#[must_use]
+pub fn load(paths: &[PathBuf], opts: &DecodeOptions) -> History {
+    let decoded: Vec<Result<Recording, String>> =
+        paths.par_iter().map(|p| decode(p, opts)).collect();
+    let mut h = History::default();
+    let mut ok = Vec::new();
+    for (p, r) in paths.iter().zip(decoded) {
+        match r {
+            Ok(r) => ok.push(r),
+            Err(reason) => h.skipped.push(Skipped {
+                path: p.clone(),
+                reason,
+            }),
+        }
+    }
+    ok.sort_by(|a, b| a.first.cmp(&b.first).then_with(|| a.path.cmp(&b.path)));
+    for r in ok {
+        if let Some(prev) = h.recordings.last()
+            && r.first <= prev.last
+        {
+            h.skipped.push(Skipped {
+                reason: format!(
+                    "overlaps {} in time (the same drive twice?)",
+                    prev.path.display()
+                ),
+                path: r.path,
+            });
+            continue;
+        }
+        h.recordings.push(r);
+    }
+    h
+}
+
+/// Places closer than this are one place (m): a car park, and GPS error.
+pub const SAME_PLACE_M: f64 = 200.0;
+
+impl History {
+    /// The first known position.
+    #[must_use]
+    pub fn first_place(&self) -> Option<(f64, f64)> {
+        self.recordings.iter().find_map(|r| r.start_place)
+    }
+
+    /// Where the car spends the night: the start of each day's first recording and the end of
+    /// each day's last one, grouped within [`SAME_PLACE_M`]; the most frequent place wins (the
+    /// earliest on a tie). `None` without positions.
+    #[must_use]
+    pub fn overnight_place(&self, tz: LocalOffset) -> Option<(f64, f64)> {
+        let mut places = Vec::new();
+        for (i, r) in self.recordings.iter().enumerate() {
+            let day = tz.day(r.first);
+            let first_of_day = i == 0 || tz.day(self.recordings[i - 1].last) < day;
+            let last_of_day = self
+                .recordings
+                .get(i + 1)
+                .is_none_or(|n| tz.day(n.first) > tz.day(r.last));
+            if first_of_day && let Some(p) = r.start_place {
+                places.push(p);
+            }
+            if last_of_day && let Some(p) = r.end_place {
+                places.push(p);
+            }
+        }
+        let count = |p: (f64, f64)| {
+            places
+                .iter()
+                .filter(|q| charger::distance_m(p.0, p.1, q.0, q.1) <= SAME_PLACE_M)
+                .count()
+        };
+        let mut best: Option<((f64, f64), usize)> = None;
+        for &p in &places {
+            let n = count(p);
+            if best.is_none_or(|(_, b)| n > b) {
+                best = Some((p, n));
+            }
+        }
+        best.map(|(p, _)| p)
+    }
+}

@@ -1,0 +1,347 @@
+//! `evshadow report`: would an EV have done my driving? Recordings (or folders) become one
+//! time-ordered history; every vehicle drives all of it (parking and charging between
+//! recordings as the state machine does), and each local day is judged: covered by home
+//! charging alone, needing public charging, or failed. Out come a verdict per vehicle, tables,
+//! costs, CO₂ and charts, as self-contained HTML, Markdown or JSON, and optionally each
+//! vehicle's telemetry as A Better Routeplanner CSV.
+//!
+//! Module map: `history` (decode, order), `simulate` (one vehicle over the history),
+//! `judge` (days, totals, sentence), `charges` (sessions in tariff slices), `tariff`,
+//! `tz` (local days), `bands`, `reference` (110 km/h), `render_md`, `render_json`,
+//! `render_html` + `charts`, `abrp`.
+
+pub mod abrp;
+pub mod bands;
+pub mod charges;
+pub mod charts;
+pub mod history;
+pub mod judge;
+pub mod reference;
+pub mod render_html;
+pub mod render_json;
+pub mod render_md;
+pub mod simulate;
+pub mod tariff;
+pub mod tz;
+
+use std::collections::BTreeSet;
+use std::io::Write;
+use std::path::PathBuf;
+
+use anyhow::Context as _;
+use rayon::prelude::*;
+
+use super::batch::collect_recordings;
+use super::setup::{DEFAULT_VEHICLES_DIR, SimOptions};
+use crate::ingest::decode::DecodeOptions;
+use crate::sim::charger::{ChargerKind, ChargerSpec};
+use crate::sim::engine::{EngineConfig, HistoryConfig};
+
+use history::{History, SAME_PLACE_M};
+use judge::{HomeInfo, PETROL_KG_CO2_PER_L, Pricing, Report, vehicle_verdict};
+use simulate::{EnRoute, SimPlan, simulate};
+use tariff::Tariff;
+use tz::LocalOffset;
+
+/// Output format of `evshadow report`.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ReportFormat {
+    Html,
+    Md,
+    Json,
+}
+
+/// Home wallbox default (kW): single-phase 32 A at 230 V, the common home installation.
+pub const DEFAULT_HOME_KW: f64 = 7.4;
+/// Grid CO₂ intensity default (g/kWh): about the EU-27 average of recent years; set yours.
+pub const DEFAULT_GRID_G_PER_KWH: f64 = 250.0;
+/// The combustion car compared with (l/100 km of petrol): a typical compact car in real use.
+pub const DEFAULT_ICE_L_PER_100KM: f64 = 6.5;
+
+/// Arguments of `evshadow report`.
+#[derive(Clone, Debug, clap::Args)]
+pub struct ReportArgs {
+    /// Recordings (any input `replay` reads) or folders of them (searched recursively); they
+    /// are put in time order and driven as one history.
+    #[arg(required = true, value_name = "RECORDING")]
+    pub recordings: Vec<PathBuf>,
+    #[command(flatten)]
+    pub sim: SimOptions,
+    /// Home charger power (kW, AC); 0: no home charging.
+    #[arg(long = "home", value_name = "KW", default_value_t = DEFAULT_HOME_KW)]
+    pub home_kw: f64,
+    /// Where home is (default: where the car spends its nights in the recordings).
+    #[arg(long = "home-at", value_name = "LAT,LON")]
+    pub home_at: Option<String>,
+    /// Prices (TOML: home time-of-use windows, public per kWh and per minute); see
+    /// `tariff.example.toml`. Without it no costs are shown.
+    #[arg(long, value_name = "FILE")]
+    pub tariff: Option<PathBuf>,
+    /// Local time zone as a UTC offset (`+01:00`, `-08:00`, `UTC`); default: the solar offset
+    /// of the first position (longitude / 15°, whole hours; no daylight saving time).
+    #[arg(long, value_name = "OFFSET", value_parser = LocalOffset::parse)]
+    pub tz: Option<LocalOffset>,
+    /// Grid CO₂ intensity at the wall, g/kWh.
+    #[arg(long, default_value_t = DEFAULT_GRID_G_PER_KWH)]
+    pub grid_g_per_kwh: f64,
+    /// Fuel use of the combustion car compared with, l/100 km (petrol).
+    #[arg(long = "ice-l-per-100km", default_value_t = DEFAULT_ICE_L_PER_100KM)]
+    pub ice_l_per_100km: f64,
+    /// Stop at a public charger on the way below BELOW % SOC and charge to TO %.
+    #[arg(long, value_name = "BELOW,TO", default_value = "20,80")]
+    pub en_route: String,
+    /// Output format (default: by the extension of --out, else html).
+    #[arg(long, value_enum)]
+    pub format: Option<ReportFormat>,
+    /// Write the report here (default: stdout).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Also write each vehicle's simulated telemetry as A Better Routeplanner live-data CSV
+    /// into this folder (one file per vehicle).
+    #[arg(long, value_name = "DIR")]
+    pub abrp: Option<PathBuf>,
+    /// Use RMC sentences with a wrong checksum (some reference receivers write them).
+    #[arg(long)]
+    pub accept_bad_checksum: bool,
+}
+
+fn parse_en_route(s: &str) -> anyhow::Result<EnRoute> {
+    let bad = || anyhow::anyhow!("--en-route {s}: expected BELOW,TO in %, e.g. 20,80");
+    let (a, b) = s.split_once(',').ok_or_else(bad)?;
+    let below: f64 = a.trim().parse().map_err(|_| bad())?;
+    let to: f64 = b.trim().parse().map_err(|_| bad())?;
+    anyhow::ensure!(
+        (0.0..=100.0).contains(&below) && (0.0..=100.0).contains(&to) && below < to,
+        "--en-route {s}: need 0 ≤ BELOW < TO ≤ 100"
+    );
+    Ok(EnRoute {
+        below: below / 100.0,
+        to: to / 100.0,
+    })
+}
+
+fn parse_place(s: &str) -> anyhow::Result<(f64, f64)> {
+    let bad = || anyhow::anyhow!("--home-at {s}: expected LAT,LON in degrees, e.g. 48.25,11.65");
+    let (a, b) = s.split_once(',').ok_or_else(bad)?;
+    let lat: f64 = a.trim().parse().map_err(|_| bad())?;
+    let lon: f64 = b.trim().parse().map_err(|_| bad())?;
+    anyhow::ensure!(
+        (-90.0..=90.0).contains(&lat) && (-180.0..=180.0).contains(&lon),
+        "--home-at {s}: latitude within ±90°, longitude within ±180°"
+    );
+    Ok((lat, lon))
+}
+
+/// Everything of a report run but the output.
+pub struct ReportRun {
+    pub report: Report,
+    /// Per vehicle (file name, CSV text) when `--abrp` was given.
+    pub abrp: Vec<(String, String)>,
+}
+
+/// Builds the report (no output written).
+pub fn build(args: &ReportArgs) -> anyhow::Result<ReportRun> {
+    let en_route = parse_en_route(&args.en_route)?;
+    anyhow::ensure!(
+        args.home_kw.is_finite() && (0.0..=350.0).contains(&args.home_kw),
+        "--home {}: must be between 0 (none) and 350 kW",
+        args.home_kw
+    );
+    anyhow::ensure!(
+        args.grid_g_per_kwh.is_finite() && (0.0..=2000.0).contains(&args.grid_g_per_kwh),
+        "--grid-g-per-kwh {}: must be between 0 and 2000",
+        args.grid_g_per_kwh
+    );
+    anyhow::ensure!(
+        args.ice_l_per_100km.is_finite() && (0.0..=50.0).contains(&args.ice_l_per_100km),
+        "--ice-l-per-100km {}: must be between 0 and 50",
+        args.ice_l_per_100km
+    );
+    let tariff = args.tariff.as_deref().map(Tariff::read).transpose()?;
+    let mut sim = args.sim.clone();
+    if sim.vehicles.is_empty() && sim.vehicles_dir.is_none() {
+        // "All bundled vehicles" by default, as the other modes with a folder.
+        sim.vehicles_dir = Some(PathBuf::from(DEFAULT_VEHICLES_DIR));
+    }
+    let setups = sim.setups()?;
+    let base = sim.engine_config()?;
+    let paths = collect_recordings(&args.recordings)?;
+    let decode = DecodeOptions {
+        accept_bad_checksum_rmc: args.accept_bad_checksum,
+    };
+    let history: History = history::load(&paths, &decode);
+    for s in &history.skipped {
+        tracing::warn!("{}: left out of the report: {}", s.path.display(), s.reason);
+    }
+    if history.recordings.is_empty() {
+        let why = history
+            .skipped
+            .first()
+            .map(|s| format!(" (first: {}: {})", s.path.display(), s.reason))
+            .unwrap_or_default();
+        anyhow::bail!("no usable recording among {} input(s){why}", paths.len());
+    }
+    let tz = args.tz.unwrap_or_else(|| {
+        history
+            .first_place()
+            .map_or(LocalOffset::UTC, |p| LocalOffset::solar(p.1))
+    });
+    let home_place = match &args.home_at {
+        Some(s) => Some((parse_place(s)?, "given")),
+        None => history.overnight_place(tz).map(|p| (p, "overnight")),
+    };
+    let home = (args.home_kw > 0.0)
+        .then_some(home_place)
+        .flatten()
+        .map(|((lat, lon), from)| {
+            (
+                ChargerSpec {
+                    lat_deg: lat,
+                    lon_deg: lon,
+                    power_kw: args.home_kw,
+                    radius_m: SAME_PLACE_M,
+                    kind: Some(ChargerKind::Ac),
+                    name: Some("home".to_owned()),
+                },
+                from,
+            )
+        });
+    let public = base.chargers.clone();
+    let mut cfg = EngineConfig {
+        history: HistoryConfig {
+            enabled: false,
+            ..HistoryConfig::default()
+        },
+        ..base
+    };
+    if let Some((h, _)) = &home {
+        cfg.chargers.push(h.clone());
+    }
+    let plan = SimPlan {
+        cfg: &cfg,
+        public: &public,
+        en_route,
+        tz,
+        abrp: args.abrp.is_some(),
+    };
+    let observed: Vec<_> = setups
+        .par_iter()
+        .map(|s| {
+            (
+                simulate(&history, s, &plan),
+                reference::reference_wh_per_km(s),
+            )
+        })
+        .collect();
+    let days: Vec<i64> = observed
+        .iter()
+        .flat_map(|(o, _)| o.days.keys().copied())
+        .collect::<BTreeSet<_>>()
+        .into_iter()
+        .collect();
+    let pricing = Pricing {
+        tariff,
+        grid_g_per_kwh: args.grid_g_per_kwh,
+        ice_l_per_100km: args.ice_l_per_100km,
+        fuel_kg_co2_per_l: PETROL_KG_CO2_PER_L,
+    };
+    let home_spec = home.as_ref().map(|(h, _)| h);
+    let vehicles = setups
+        .iter()
+        .zip(&observed)
+        .map(|(s, (o, r))| vehicle_verdict(s, o, &days, tz, home_spec, &pricing, *r))
+        .collect();
+    let abrp = if args.abrp.is_some() {
+        setups
+            .iter()
+            .zip(&observed)
+            .enumerate()
+            .map(|(i, (s, (o, _)))| (abrp::file_name(i, &s.name), abrp::csv(s, o)))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let report = Report {
+        days: days.len(),
+        time_zone: tz.label(),
+        recordings: history
+            .recordings
+            .iter()
+            .map(|r| r.path.display().to_string())
+            .collect(),
+        skipped: history
+            .skipped
+            .iter()
+            .map(|s| (s.path.display().to_string(), s.reason.clone()))
+            .collect(),
+        home: home.as_ref().map(|(h, from)| HomeInfo {
+            lat_deg: h.lat_deg,
+            lon_deg: h.lon_deg,
+            power_kw: h.power_kw,
+            place_from: from,
+        }),
+        public_chargers: public.len(),
+        currency: pricing.tariff.as_ref().map(|t| t.currency.clone()),
+        grid_g_per_kwh: pricing.grid_g_per_kwh,
+        ice_l_per_100km: pricing.ice_l_per_100km,
+        vehicles,
+    };
+    Ok(ReportRun { report, abrp })
+}
+
+/// The format: `--format`, else by the extension of `--out`, else HTML.
+#[must_use]
+pub fn format_of(args: &ReportArgs) -> ReportFormat {
+    args.format.unwrap_or_else(|| {
+        match args
+            .out
+            .as_deref()
+            .and_then(|p| p.extension())
+            .and_then(|e| e.to_str())
+        {
+            Some(e) if e.eq_ignore_ascii_case("md") => ReportFormat::Md,
+            Some(e) if e.eq_ignore_ascii_case("json") => ReportFormat::Json,
+            _ => ReportFormat::Html,
+        }
+    })
+}
+
+/// Renders a report in a format.
+pub fn render(report: &Report, format: ReportFormat) -> anyhow::Result<String> {
+    Ok(match format {
+        ReportFormat::Html => render_html::html(report)?,
+        ReportFormat::Md => render_md::markdown(report),
+        ReportFormat::Json => render_json::json(report)?,
+    })
+}
+
+/// `evshadow report`.
+pub fn run_report(args: &ReportArgs, out: &mut impl Write) -> anyhow::Result<()> {
+    let run = build(args)?;
+    let text = render(&run.report, format_of(args))?;
+    if let Some(dir) = &args.abrp {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        for (name, csv) in &run.abrp {
+            let p = dir.join(name);
+            std::fs::write(&p, csv).with_context(|| format!("writing {}", p.display()))?;
+        }
+    }
+    match &args.out {
+        Some(p) => {
+            std::fs::write(p, &text).with_context(|| format!("writing {}", p.display()))?;
+            let r = &run.report;
+            writeln!(
+                out,
+                "{} day(s), {} vehicle(s) → {}",
+                r.days,
+                r.vehicles.len(),
+                p.display()
+            )?;
+            for v in &r.vehicles {
+                writeln!(out, "{}: {}", v.name, v.verdict)?;
+            }
+        }
+        None => out.write_all(text.as_bytes())?,
+    }
+    Ok(())
+}
