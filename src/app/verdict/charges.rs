@@ -77,7 +77,8 @@ mod tests {
     #[test]
     fn an_ac_night_is_flat_and_sums_to_the_session() {
         // 7.4 kW wall, 90 % efficient: 6.66 kW into the battery; 40 kWh battery from 20 % to
-        // 80 % = 24 kWh → 3.6 h (hand). Flat curve: every full slice takes 7.4 kW × 0.25 h.
+        // 80 % = 24 kWh → 24 / 6.66 = 3.604 h (hand). Flat curve: every full slice takes
+        // 7.4 kW × 0.25 h = 1850 Wh from the wall.
         let limits = ChargingLimits {
             ac_max_w: 11_000.0,
             dc_max_w: 0.0,
@@ -94,7 +95,7 @@ mod tests {
             lat_deg: None,
             lon_deg: None,
             start: Timestamp::ZERO,
-            duration_s: 3.6 * 3600.0,
+            duration_s: 24.0 / 6.66 * 3600.0,
             energy_wh: 24_000.0,
             wall_wh: 24_000.0 / 0.9,
             supply_kw: 7.4,
@@ -105,8 +106,8 @@ mod tests {
             en_route: false,
         };
         let s = slices(&stop, &limits, 40_000.0);
-        assert_eq!(s.len(), 15); // 3.6 h / 0.25 h = 14.4 → 15 slices
-        assert!((s[0].wall_wh - 7400.0 * 0.25).abs() < 1.0, "{:?}", s[0]);
+        assert_eq!(s.len(), 15); // 3.604 h / 0.25 h = 14.4 → 15 slices
+        assert!((s[0].wall_wh - 1850.0).abs() < 0.01, "{:?}", s[0]);
         let sum: f64 = s.iter().map(|x| x.wall_wh).sum();
         assert!((sum - stop.wall_wh).abs() < 1e-6);
         assert!((s.last().unwrap().soc - 0.8).abs() < 1e-6);
