@@ -117,6 +117,8 @@ pub struct SimPlan<'a> {
 struct Seen {
     place: Option<(f64, f64)>,
     elevation_m: Option<f64>,
+    /// The latest logged ambient temperature of this recording (°C).
+    ambient_c: Option<f64>,
 }
 
 /// Runs one vehicle over the history.
@@ -136,14 +138,24 @@ pub fn simulate(history: &History, setup: &VehicleSetup, plan: &SimPlan<'_>) -> 
     let mut last_state = VehicleState::Driving;
     let mut last_trace: Option<Timestamp> = None;
     for rec in &history.recordings {
+        // A temperature logged in one recording says nothing about the next.
+        seen.ambient_c = None;
         for s in &rec.samples {
-            if let Sample::Fix(f) = s {
-                if let Some(p) = f.lat_deg.zip(f.lon_deg) {
-                    seen.place = Some(p);
+            match s {
+                Sample::Fix(f) => {
+                    if let Some(p) = f.lat_deg.zip(f.lon_deg) {
+                        seen.place = Some(p);
+                    }
+                    if f.altitude_m.is_some() {
+                        seen.elevation_m = f.altitude_m;
+                    }
                 }
-                if f.altitude_m.is_some() {
-                    seen.elevation_m = f.altitude_m;
+                Sample::Climate(c) => {
+                    if let Some(t) = c.ambient_temp_c.filter(|t| t.is_finite()) {
+                        seen.ambient_c = Some(t);
+                    }
                 }
+                _ => {}
             }
             engine.handle(Input::Sample(s.clone()));
             let (steps, last) = engine.steps();
@@ -158,8 +170,7 @@ pub fn simulate(history: &History, setup: &VehicleSetup, plan: &SimPlan<'_>) -> 
             (dist_m, energy_wh) = (c.distance_m, c.battery_net_wh());
             let soc = run.battery().soc();
             let state = run.state();
-            // Ambient temperature is not in the samples yet; the bands take it when it is.
-            let ambient_c = None;
+            let ambient_c = seen.ambient_c;
             obs.bands.add(m.speed_mps, ambient_c, d_m, e_wh);
             let day = obs.days.entry(plan.tz.day(m.time)).or_insert(DayObs {
                 soc_first: soc,
