@@ -32,7 +32,7 @@ use anyhow::Context as _;
 use rayon::prelude::*;
 
 use super::batch::collect_recordings;
-use super::setup::{DEFAULT_VEHICLES_DIR, SimOptions};
+use super::setup::SimOptions;
 use crate::ingest::decode::DecodeOptions;
 use crate::sim::charger::{ChargerKind, ChargerSpec};
 use crate::sim::engine::{EngineConfig, HistoryConfig};
@@ -158,11 +158,8 @@ pub fn build(args: &ReportArgs) -> anyhow::Result<ReportRun> {
         args.ice_l_per_100km
     );
     let tariff = args.tariff.as_deref().map(Tariff::read).transpose()?;
-    let mut sim = args.sim.clone();
-    if sim.vehicles.is_empty() && sim.vehicles_dir.is_none() {
-        // "All bundled vehicles" by default, as the other modes with a folder.
-        sim.vehicles_dir = Some(PathBuf::from(DEFAULT_VEHICLES_DIR));
-    }
+    // Without --vehicle/--vehicles: the bundled set (as every mode).
+    let sim = &args.sim;
     let setups = sim.setups()?;
     let base = sim.engine_config()?;
     let paths = collect_recordings(&args.recordings)?;
