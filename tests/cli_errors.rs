@@ -322,3 +322,36 @@ fn headless_connect_warns_at_once_when_it_cannot_connect() {
     let _ = child.wait();
     assert!(found, "no connect warning on stderr: {seen:?}");
 }
+
+/// The summary fits an 80-column terminal with every bundled vehicle; long names wrap onto
+/// a line of their own and stay whole.
+#[test]
+fn the_summary_table_fits_80_columns() {
+    let rec = root()
+        .join("recordings/genivi-geko201-regensburg-20100411.nmea")
+        .display()
+        .to_string();
+    let o = run(&["replay", &rec, "--headless"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    let table: Vec<&str> = out
+        .lines()
+        .skip_while(|l| !l.starts_with("vehicle"))
+        .take_while(|l| !l.is_empty())
+        .collect();
+    assert!(table.len() > 10, "{out}");
+    for l in &table {
+        // names are whole, even when they need their own line
+        assert!(
+            l.chars().count() <= 80 || !l.contains("  "),
+            "too wide: {l}"
+        );
+    }
+    for l in table.iter().filter(|l| l.contains("  ")) {
+        assert!(l.chars().count() <= 80, "too wide: {l}");
+    }
+    assert!(
+        out.contains("Volkswagen ID.3 Pro Performance 58 kWh (2020)\n"),
+        "{out}"
+    );
+}

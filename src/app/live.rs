@@ -419,8 +419,10 @@ fn announce(urls: &[String], bound: SocketAddr, headless: bool) {
     for u in urls {
         let _ = writeln!(err, "  {u}");
     }
+    // The QR code headless too (a laptop with no dashboard still pairs a phone), but only on
+    // a terminal: in a log file it is noise.
     if let Some(first) = urls.first()
-        && !headless
+        && (!headless || std::io::stderr().is_terminal())
         && let Ok(qr) = qr_code_text(first)
     {
         let _ = writeln!(err, "{qr}");

@@ -194,6 +194,9 @@ pub fn summary_json(s: &crate::sim::engine::RunSummary) -> Result<String, serde_
 }
 
 /// The run summary for people: the drive, then one row per vehicle, then what went wrong.
+/// Longest vehicle name kept in the summary table's first column (80 columns in all).
+pub const SUMMARY_NAME_W: usize = 26;
+
 #[must_use]
 pub fn summary_table(s: &crate::sim::engine::RunSummary) -> String {
     let src = &s.source;
@@ -235,39 +238,51 @@ pub fn summary_table(s: &crate::sim::engine::RunSummary) -> String {
         );
         out.insert_str(out.len() - 1, &line);
     }
+    // Fits 80 columns: a name longer than its column gets a line of its own above its figures.
+    let long = |name: &str| name.chars().count() > SUMMARY_NAME_W;
     let rows: Vec<Vec<String>> = s
         .vehicles
         .iter()
         .map(|v| {
             vec![
-                v.name.clone(),
+                if long(&v.name) {
+                    String::new()
+                } else {
+                    v.name.clone()
+                },
                 v.consumption_wh_per_km
                     .map_or_else(|| "n/a".to_owned(), |c| format!("{c:.0}")),
                 format!("{:.2}", v.energy_wh / 1000.0),
-                format!("{:.0}", v.soc_start * 100.0),
-                format!("{:.0}", v.soc_end * 100.0),
+                format!("{:.0}→{:.0}", v.soc_start * 100.0, v.soc_end * 100.0),
                 format!("{:.0}", v.soc_min * 100.0),
                 format!("{}", v.charge_stops.len()),
                 format!("{:.2}", v.charged_wh / 1000.0),
                 v.depleted_at_km
-                    .map_or_else(|| "no".to_owned(), |km| format!("at km {km:.1}")),
+                    .map_or_else(|| "no".to_owned(), |km| format!("km {km:.1}")),
             ]
         })
         .collect();
-    out.push_str(&table(
+    let text = table(
         &[
-            "vehicle",
-            "Wh/km",
-            "kWh used",
-            "SOC start %",
-            "end %",
-            "min %",
-            "charge stops",
-            "charged kWh",
-            "ran out",
+            "vehicle", "Wh/km", "kWh", "SOC %", "min %", "stops", "kWh in", "ran out",
         ],
         &rows,
-    ));
+    );
+    // header and rule, then one line per vehicle (two for a long name)
+    let mut lines = text.lines();
+    for l in lines.by_ref().take(2) {
+        out.push_str(l);
+        out.push('\n');
+    }
+    for (v, l) in s.vehicles.iter().zip(lines) {
+        if long(&v.name) {
+            out.push_str(&v.name);
+            out.push('\n');
+        }
+        out.push_str(l);
+        out.push('\n');
+    }
+    out.push_str("(kWh: drawn from the battery; SOC %: start→end; kWh in: charged)\n");
     for v in &s.vehicles {
         if let Some(km) = v.depleted_at_km {
             let _ = write!(
