@@ -311,8 +311,8 @@ fn android_gpsd_forwarder_datagrams() {
     assert_eq!(s.len(), 1);
     assert_eq!(
         s[0].satellites_used,
-        Some(9),
-        "9 PRNs in GNGSA + 0 in IMGSA"
+        Some(15),
+        "the receiver's own count (GGA 15) over the GSA lists (9 PRNs in GNGSA + 0 in IMGSA)"
     );
     assert!(close(s[0].pdop, 1.7, 1e-6));
 }
