@@ -70,6 +70,11 @@ pub enum Command {
         file: Option<PathBuf>,
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
+        /// Cross-validate: refit the global set with each make of the calibration rows
+        /// (quality A, or all) left out in turn and score the make with it (CPU-heavy:
+        /// about a minute in a release build).
+        #[arg(long, value_enum)]
+        cv: Option<CvMode>,
     },
     /// Many recordings × many vehicles (and sweeps), in parallel: one row per pair.
     Batch(crate::app::batch::BatchArgs),
@@ -257,7 +262,7 @@ pub fn run() -> anyhow::Result<()> {
                 &mut stdout,
             )
         }
-        Command::Epa { file, format } => cmd_epa(file.as_deref(), format, &mut stdout),
+        Command::Epa { file, format, cv } => cmd_epa(file.as_deref(), format, cv, &mut stdout),
         Command::Batch(a) => crate::app::batch::run_batch(&a, &mut stdout),
         Command::Report(a) => crate::app::verdict::run_report(&a, &mut stdout),
     }
@@ -410,9 +415,17 @@ pub fn cmd_replay_headless(args: &ReplayArgs, out: &mut impl std::io::Write) -> 
     Ok(())
 }
 
+/// How `epa --cv` splits the rows.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum CvMode {
+    /// Leave one make out.
+    Make,
+}
+
 pub fn cmd_epa(
     file: Option<&std::path::Path>,
     format: Format,
+    cv: Option<CvMode>,
     out: &mut impl std::io::Write,
 ) -> anyhow::Result<()> {
     let text = match file {
@@ -422,9 +435,32 @@ pub fn cmd_epa(
         None => crate::app::epa::BUNDLED_EPA_CSV.to_owned(),
     };
     let report = crate::app::epa::run_epa(&text)?;
+    let cv = match cv {
+        None => None,
+        Some(CvMode::Make) => {
+            let rows = crate::app::epa::read_epa_csv(&text)?;
+            let calibration = crate::app::epa::calibration_rows(&rows);
+            let bench = crate::app::epa::EpaBench::new();
+            let cv = crate::app::epa_fit::cross_validate_by_make(&bench, &calibration, |make| {
+                tracing::info!("cross-validation: fold without {make} fitted");
+            })
+            .ok_or_else(|| {
+                anyhow::anyhow!(
+                    "--cv make needs rows of at least two makes (quality A, or all rows if none is rated)"
+                )
+            })?;
+            Some(cv)
+        }
+    };
     let body = match format {
-        Format::Json => crate::app::epa::report_json(&report),
-        Format::Table => crate::app::epa::report_table(&report),
+        Format::Json => crate::app::epa::report_json_with_cv(&report, cv.as_ref()),
+        Format::Table => {
+            let mut t = crate::app::epa::report_table(&report);
+            if let Some(cv) = &cv {
+                t.push_str(&crate::app::epa::cv_table(&report, cv));
+            }
+            t
+        }
     };
     out.write_all(body.as_bytes())?;
     if !body.ends_with('\n') {

@@ -10,9 +10,15 @@
 //!   wrong or silent ([`KNOWN_MACHINE_TYPES`]), else the `ev_motor` text
 //!   ([`machine_type_from_text`]), else the type the family's other rows state, else PMSM —
 //!   the primary motor of nearly every current BEV ("AC 3-Phase", "TBD");
-//! - drive power = max(sum of `ev_motor_kw_list`, `rated_kw_tcl`): the list sums all motors
-//!   but sometimes names only one of two, and Hyundai/Kia file a ~30 kW continuous rating in
-//!   the TCL, so the larger of the two is the system power.
+//! - drive power = max(sum of `ev_motor_kw_list`, `rated_kw_tcl`) for two-motor cars (the
+//!   list sums all motors but sometimes names only one of two), max(largest listed,
+//!   `rated_kw_tcl`) for one-motor cars (an ARIYA FWD row lists its two variants' ratings);
+//!   Hyundai/Kia file a ~30 kW continuous rating in the TCL, so the larger figure is the
+//!   system power;
+//! - a second motor where `drive` says all- or four-wheel drive: the smaller listed motor, or
+//!   the TCL's system power less the one listed, or half the power when nothing says more;
+//!   its type is the primary's unless [`KNOWN_SECOND_MOTORS`] says otherwise;
+//! - the system voltage from [`KNOWN_800V`] (makers' published architecture), else 400 V.
 
 use std::fmt::Write as _;
 use std::sync::Arc;
@@ -20,13 +26,13 @@ use std::sync::Arc;
 use serde::Serialize;
 
 use super::cycles::builtin_cycle;
-use super::vehicles::builtin_maps;
+use super::epa_fit::CrossValidation;
 use crate::sim::cycle::DriveCycle;
 use crate::sim::time::Timestamp;
 use crate::sim::vehicle::generic::{
-    GenericPowertrain, GenericVehicle, generic_drive, generic_params,
+    DriveSpec, GenericPowertrain, GenericVehicle, SecondMotor, fitted_drive, generic_params,
 };
-use crate::sim::vehicle::{EfficiencyMap, MachineType, StepContext, Vehicle, VehicleModel};
+use crate::sim::vehicle::{MachineType, StepContext, Vehicle, VehicleModel};
 
 /// The bundled calibration set (EPA public-domain data, provenance in `recordings/epa/README.md`).
 pub const BUNDLED_EPA_CSV: &str = include_str!("../../recordings/epa/epa_bev_calibration.csv");
@@ -357,12 +363,85 @@ impl TypeSource {
     }
 }
 
-/// The powertrain a row implies: machine type and drive power (before the map cap).
+/// The powertrain a row implies.
 #[derive(Copy, Clone, Debug, PartialEq, Serialize)]
 pub struct RowDrive {
     pub machine_type: MachineType,
     pub machine_type_source: TypeSource,
+    /// System peak power, kW (both motors of an AWD car).
     pub power_kw: f64,
+    /// The second motor of an all- or four-wheel-drive car, kW (part of `power_kw`).
+    pub second_motor_kw: Option<f64>,
+    pub second_machine_type: Option<MachineType>,
+    pub system_voltage_v: Option<f64>,
+}
+
+impl RowDrive {
+    #[must_use]
+    pub fn spec(&self) -> DriveSpec {
+        DriveSpec {
+            machine_type: self.machine_type,
+            power_kw: self.power_kw,
+            second: self.second_motor_kw.map(|power_kw| SecondMotor {
+                machine_type: self.second_machine_type.unwrap_or(self.machine_type),
+                power_kw,
+            }),
+            system_voltage_v: self.system_voltage_v,
+            own_loss_factor: 1.0,
+        }
+    }
+}
+
+/// Second motors whose type differs from the primary's, from the makers' published
+/// descriptions: (make, model prefix, lower case; type of the second motor).
+pub const KNOWN_SECOND_MOTORS: &[(&str, &str, MachineType)] = &[
+    // Tesla Model 3/Y dual motor: the front motor is an induction machine (Tesla).
+    ("tesla", "model y", MachineType::Induction),
+    ("tesla", "model 3", MachineType::Induction),
+    // VW group MEB all-wheel drive: an asynchronous (induction) front motor (VW, Audi, Skoda).
+    ("volkswagen", "id.", MachineType::Induction),
+    ("audi", "q4", MachineType::Induction),
+    ("skoda", "enyaq", MachineType::Induction),
+    // GM Ultium AWD: an induction front assist motor.
+    ("chevrolet", "equinox", MachineType::Induction),
+    ("chevrolet", "blazer", MachineType::Induction),
+    ("honda", "prologue", MachineType::Induction),
+];
+
+/// Cars with an ~800 V (or higher) drive system, from the makers' published architecture
+/// (make, model prefix, lower case; nominal system voltage, V).
+pub const KNOWN_800V: &[(&str, &str, f64)] = &[
+    // Hyundai Motor Group E-GMP
+    ("hyundai", "ioniq 5", 800.0),
+    ("hyundai", "ioniq 6", 800.0),
+    ("kia", "ev6", 800.0),
+    ("kia", "ev9", 800.0),
+    ("genesis", "gv60", 800.0),
+    // Lucid Air: ~900 V
+    ("lucid", "air", 900.0),
+    // Porsche J1 platform
+    ("porsche", "taycan", 800.0),
+    ("audi", "e-tron gt", 800.0),
+    ("audi", "rs e-tron gt", 800.0),
+    // GM Ultium 800 V trucks
+    ("chevrolet", "silverado", 800.0),
+];
+
+fn lookup_known<T: Copy>(row: &EpaRow, table: &[(&str, &str, T)]) -> Option<T> {
+    let make = row.make.to_ascii_lowercase();
+    let model = row.model.to_ascii_lowercase();
+    table
+        .iter()
+        .find(|(mk, md, _)| make == *mk && model.starts_with(md))
+        .map(|(_, _, t)| *t)
+}
+
+/// All- or four-wheel drive by the `drive` text; without it, two listed motors say so.
+fn two_motors(row: &EpaRow) -> bool {
+    match row.drive.as_deref().map(str::to_ascii_lowercase) {
+        Some(d) => d.contains("all wheel") || d.contains("4-wheel") || d.contains("four wheel"),
+        None => row.ev_motor_kw_list.len() >= 2,
+    }
 }
 
 /// Machine types known from the manufacturers where fueleconomy.gov's text names none or names
@@ -377,28 +456,42 @@ pub const KNOWN_MACHINE_TYPES: &[(&str, &str, MachineType)] = &[
     // BMW i3/i3s: BMW's "hybrid synchronous" machine is a permanent-magnet machine with
     // reluctance torque, though fueleconomy.gov lists "AC Induction".
     ("bmw", "i3", MachineType::Pmsm),
+    // GM Ultium drive units: the 180 kW main motor is a permanent-magnet machine; the text's
+    // "AC Induction" names the 62–67 kW front assist motor of AWD cars (GM, Honda).
+    ("chevrolet", "equinox", MachineType::Pmsm),
+    ("chevrolet", "blazer", MachineType::Pmsm),
+    ("honda", "prologue", MachineType::Pmsm),
+    // Fiat 500e (2013–2019): Bosch SMG permanent-magnet synchronous motor, though
+    // fueleconomy.gov lists "AC Induction".
+    ("fiat", "500e", MachineType::Pmsm),
 ];
-
-fn known_machine_type(row: &EpaRow) -> Option<MachineType> {
-    let make = row.make.to_ascii_lowercase();
-    let model = row.model.to_ascii_lowercase();
-    KNOWN_MACHINE_TYPES
-        .iter()
-        .find(|(mk, md, _)| make == *mk && model.starts_with(md))
-        .map(|(_, _, t)| *t)
-}
 
 #[must_use]
 pub fn row_drive(row: &EpaRow) -> RowDrive {
-    let known = known_machine_type(row);
+    let known = lookup_known(row, KNOWN_MACHINE_TYPES);
     let stated = row.ev_motor.as_deref().and_then(machine_type_from_text);
-    let listed: f64 = row.ev_motor_kw_list.iter().sum();
+    let awd = two_motors(row);
+    let list = &row.ev_motor_kw_list;
+    let sum: f64 = list.iter().sum();
+    let largest = list.iter().copied().fold(0.0, f64::max);
+    let listed = if awd { sum } else { largest };
     let listed = (listed > 0.0).then_some(listed);
     let power_kw = match (listed, row.rated_kw_tcl) {
         (Some(l), Some(r)) => l.max(r),
         (Some(p), None) | (None, Some(p)) => p,
         (None, None) => FALLBACK_POWER_KW,
     };
+    let second_motor_kw = awd.then(|| {
+        if list.len() >= 2 {
+            // all but the largest
+            sum - largest
+        } else if list.len() == 1 && power_kw > 1.05 * largest {
+            // the list names one motor; the TCL's system power holds the other
+            largest.min(power_kw - largest)
+        } else {
+            0.5 * power_kw
+        }
+    });
     let (machine_type, machine_type_source) = match (known, stated, row.family_machine_type) {
         (Some(t), _, _) => (t, TypeSource::Known),
         (None, Some(t), _) => (t, TypeSource::Stated),
@@ -409,6 +502,10 @@ pub fn row_drive(row: &EpaRow) -> RowDrive {
         machine_type,
         machine_type_source,
         power_kw,
+        second_motor_kw,
+        second_machine_type: second_motor_kw
+            .map(|_| lookup_known(row, KNOWN_SECOND_MOTORS).unwrap_or(machine_type)),
+        system_voltage_v: lookup_known(row, KNOWN_800V),
     }
 }
 
@@ -438,10 +535,9 @@ pub struct EpaPrediction {
     pub warnings: Vec<String>,
 }
 
-/// The two cycles as pre-computed steps, and the generic maps: built once for many rows.
+/// The two cycles as pre-computed steps: built once for many rows.
 #[derive(Clone, Debug)]
 pub struct EpaBench {
-    maps: Vec<EfficiencyMap>,
     udds: Vec<StepContext>,
     hwfet: Vec<StepContext>,
 }
@@ -470,7 +566,6 @@ impl EpaBench {
                 .expect("bundled cycles parse (tests/epa.rs runs them)")
         };
         EpaBench {
-            maps: builtin_maps(),
             udds: steps(&cycle("udds")),
             hwfet: steps(&cycle("hwfet")),
         }
@@ -479,7 +574,7 @@ impl EpaBench {
     /// Simulates one row on both cycles.
     ///
     /// # Panics
-    /// Never: the built-in maps cover every machine type (`tests/maps.rs`).
+    /// Never: the loss model's classes cover every machine type.
     #[must_use]
     pub fn predict(&self, row: &EpaRow, g: &GenericPowertrain) -> EpaPrediction {
         let drive = row_drive(row);
@@ -489,8 +584,7 @@ impl EpaBench {
             f0_n: row.f0_n,
             f1_n_per_mps: row.f1_n_per_mps,
             f2_n_per_mps2: row.f2_n_per_mps2,
-            machine_type: drive.machine_type,
-            power_kw: drive.power_kw,
+            drive: drive.spec(),
         };
         let params = generic_params(&vehicle, g);
         let warnings = params
@@ -500,8 +594,7 @@ impl EpaBench {
             .iter()
             .map(ToString::to_string)
             .collect();
-        let eff = generic_drive(&self.maps, &vehicle, g)
-            .expect("builtin maps cover every machine type (tests/maps.rs)");
+        let eff = fitted_drive(&vehicle.drive, g);
         let model = VehicleModel::new(&params, Arc::new(eff), 0.0);
         let run = |cycle: &[StepContext]| {
             let mut v = Vehicle::new(model.clone());
@@ -537,6 +630,29 @@ impl EpaBench {
             not_followed_s: udds_nf + hwfet_nf,
             warnings,
         }
+    }
+}
+
+impl EpaBench {
+    /// A vehicle file on both cycles at a test mass (EPA: the row's equivalent test weight):
+    /// wall (AC) Wh/km for UDDS and HWFET, with the file's base load on (the dyno measures the
+    /// car's own load, as in [`EpaBench::predict`]) and its charging efficiency.
+    #[must_use]
+    pub fn vehicle_wall_wh_per_km(
+        &self,
+        v: &super::vehicles::LoadedVehicle,
+        test_mass_kg: f64,
+    ) -> (f64, f64) {
+        let model = v.model(test_mass_kg - v.params.mass.curb_mass_kg);
+        let run = |cycle: &[StepContext]| {
+            let mut veh = Vehicle::new(model.clone());
+            for s in cycle {
+                veh.step(s, v.params.auxiliaries.base_w);
+            }
+            let c = &veh.counters;
+            c.battery_net_wh() / (c.distance_m / 1000.0) / v.params.charging.efficiency
+        };
+        (run(&self.udds), run(&self.hwfet))
     }
 }
 
@@ -615,9 +731,29 @@ pub fn run_epa_with(text: &str, g: &GenericPowertrain) -> Result<EpaReport, EpaE
     EpaReport::from_predictions(preds).ok_or(EpaError::NoRows)
 }
 
+/// The rows a fit and a cross-validation use: quality A, or every row when none is rated A
+/// (the same set the summary is over).
+#[must_use]
+pub fn calibration_rows(rows: &[EpaRow]) -> Vec<EpaRow> {
+    let a: Vec<EpaRow> = rows
+        .iter()
+        .filter(|r| r.quality == Some(Quality::A))
+        .cloned()
+        .collect();
+    if a.is_empty() { rows.to_vec() } else { a }
+}
+
 /// `{"rows":[{vehicle_id, udds/hwfet wall and measured Wh/km}], "summary":{…}}`.
 #[must_use]
 pub fn report_json(r: &EpaReport) -> String {
+    report_json_with_cv(r, None)
+}
+
+/// As [`report_json`]; with a cross-validation the summary gains
+/// `"cv": {"udds_mape_pct", "hwfet_mape_pct", "folds": [{"make", "rows", "udds_mape_pct",
+/// "hwfet_mape_pct"}]}`.
+#[must_use]
+pub fn report_json_with_cv(r: &EpaReport, cv: Option<&CrossValidation>) -> String {
     let rows: Vec<serde_json::Value> = r
         .rows
         .iter()
@@ -631,15 +767,59 @@ pub fn report_json(r: &EpaReport) -> String {
             })
         })
         .collect();
-    serde_json::json!({
-        "rows": rows,
-        "summary": {
-            "udds_mape_pct": r.summary.udds_mape_pct,
-            "hwfet_mape_pct": r.summary.hwfet_mape_pct,
-            "rows": r.summary.rows,
-        },
-    })
-    .to_string()
+    let mut summary = serde_json::json!({
+        "udds_mape_pct": r.summary.udds_mape_pct,
+        "hwfet_mape_pct": r.summary.hwfet_mape_pct,
+        "rows": r.summary.rows,
+    });
+    if let Some(cv) = cv {
+        summary["cv"] = serde_json::json!({
+            "udds_mape_pct": cv.summary.udds_mape_pct,
+            "hwfet_mape_pct": cv.summary.hwfet_mape_pct,
+            "folds": cv.folds,
+        });
+    }
+    serde_json::json!({ "rows": rows, "summary": summary }).to_string()
+}
+
+/// The cross-validation beside the in-sample figures, per make.
+#[must_use]
+pub fn cv_table(r: &EpaReport, cv: &CrossValidation) -> String {
+    let mut out = String::new();
+    let in_sample = group_errors(
+        r.rows
+            .iter()
+            .filter(|p| cv.predictions.iter().any(|c| c.vehicle_id == p.vehicle_id)),
+        |p| p.make.clone(),
+    );
+    let _ = writeln!(
+        out,
+        "\nleave-one-make-out cross-validation (each make scored by a set fitted without it)\n{:<18} {:>4} {:>16} {:>16}",
+        "make", "rows", "UDDS in / out", "HWFET in / out"
+    );
+    for f in &cv.folds {
+        let (iu, ih) = in_sample
+            .iter()
+            .find(|g| g.group == f.make)
+            .map_or((f64::NAN, f64::NAN), |g| {
+                (g.udds_mape_pct, g.hwfet_mape_pct)
+            });
+        let _ = writeln!(
+            out,
+            "{:<18} {:>4} {:>6.1}% / {:>5.1}% {:>6.1}% / {:>5.1}%",
+            f.make, f.rows, iu, f.udds_mape_pct, ih, f.hwfet_mape_pct
+        );
+    }
+    let _ = writeln!(
+        out,
+        "cross-validated over {} rows: UDDS MAPE {:.2} %, HWFET MAPE {:.2} % (in sample {:.2} %, {:.2} %)",
+        cv.summary.rows,
+        cv.summary.udds_mape_pct,
+        cv.summary.hwfet_mape_pct,
+        r.summary.udds_mape_pct,
+        r.summary.hwfet_mape_pct
+    );
+    out
 }
 
 fn quality_str(q: Option<Quality>) -> &'static str {

@@ -3,6 +3,8 @@
 pub mod batch;
 pub mod cycles;
 pub mod epa;
+pub mod epa_cv;
+pub mod epa_fit;
 pub mod headless;
 pub mod lines;
 pub mod live;

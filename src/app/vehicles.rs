@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use crate::sim::vehicle::generic::scaled_map;
+use crate::sim::vehicle::generic::{GenericPowertrain, fitted_drive, scaled_map};
 use crate::sim::vehicle::loss_model::LossModel;
 use crate::sim::vehicle::params::ParamError;
 use crate::sim::vehicle::{DriveEfficiency, EfficiencyMap, VehicleModel, VehicleParams};
@@ -91,7 +91,13 @@ pub fn resolve_drive(
         let map = parse_map(&text, &path.display().to_string())?;
         return Ok(Arc::new(DriveEfficiency::from_map(&map)));
     }
-    let scale = params.motor.map_loss_scale.unwrap_or(1.0);
+    let Some(scale) = params.motor.map_loss_scale else {
+        // The fitted drive model: the same global set the EPA validation scores.
+        return Ok(Arc::new(fitted_drive(
+            &params.drive_spec(),
+            &GenericPowertrain::EPA_FIT,
+        )));
+    };
     let maps: Vec<EfficiencyMap> = builtin_maps()
         .iter()
         .map(|m| scaled_map(m, scale))

@@ -48,6 +48,10 @@ pub fn params(usable_kwh: f64, charging: ChargingParams) -> VehicleParams {
             max_regen_power_kw: None,
             map_file: None,
             map_loss_scale: None,
+            second_motor_kw: None,
+            second_machine_type: None,
+            system_voltage_v: None,
+            own_loss_factor: None,
         },
         regen: RegenParams {
             recuperation_factor: 0.6,

@@ -206,6 +206,12 @@ impl DriveEfficiency {
         Self::resample(|_, _| efficiency, (0.0, 0.0, 0.0))
     }
 
+    /// From an efficiency function of normalised speed and torque fraction (a loss model).
+    #[must_use]
+    pub fn from_fn(f: impl Fn(f64, f64) -> f64, blend: (f64, f64, f64)) -> Self {
+        Self::resample(f, blend)
+    }
+
     fn resample(f: impl Fn(f64, f64) -> f64, blend: (f64, f64, f64)) -> Self {
         let n = GRID_POINTS;
         let at = |i: usize| {

@@ -1,22 +1,44 @@
-//! A generic powertrain: one global parameter set that turns a vehicle's test mass, its
-//! coast-down road load, its machine type and its drive power into full [`VehicleParams`].
+//! The fitted powertrain: one global parameter set, used by every current-EV vehicle file and
+//! by the EPA validation alike, and the drive loss model it parameterises.
 //!
-//! Used where only what a regulator publishes is known (EPA's test car list: inertia class,
-//! target coefficients, motor type and kW from fueleconomy.gov). Everything not published is
-//! a global value here — the same for every vehicle, never tuned per vehicle. The numbers of
+//! A vehicle says what is specific to it — mass, road load, machine type and rating, a second
+//! motor, the system voltage, gearing — and everything not published is a global value here,
+//! the same for every vehicle, never tuned per vehicle. The numbers of
 //! [`GenericPowertrain::EPA_FIT`] were fitted on the quality-A rows of
 //! `recordings/epa/epa_bev_calibration.csv` (`cargo run --release --example epa_fit`).
+//!
+//! The drive's losses (per unit of its peak rating, from the machine classes of
+//! [`LossModel::shipped`] interpolated at the machine's rating) are
+//!
+//! ```text
+//! l = S·[copper + linear·(400 V / U)^γ + no_load·(P₁/P)·size(P₁)] + S₂·k₂·idle₂·(P₂/P)·size(P₂)
+//! size(Pᵢ) = (Pᵢ / Pᵢ,class)^(β − 1)     (1 inside the range of classes)
+//! ```
+//!
+//! - `S`: loss scale by machine kind. Magnet machines (PMSM) keep their flux on the
+//!   coast-down, so the target road load already holds part of their no-load drag; induction
+//!   and externally excited machines are unexcited there, nothing is double counted, and their
+//!   excitation costs at light load: one scale for each kind.
+//! - size: the no-load losses (iron, windage, electronics) of a machine grow sub-linearly with
+//!   its rating; the classes cover 45–250 kW, beyond that the fitted exponent β carries them.
+//! - a second motor (AWD, `P₂`) is dragged along: its idle loss ([`LossModel::idle_loss`]: a
+//!   magnet machine's iron loss, only windage for an unexcited one) times the fitted share k₂.
+//! - `U`: the system voltage where known (400 V otherwise); the current-proportional inverter
+//!   losses scale with (400 V / U)^γ.
 
-use super::drive_map::{DriveEfficiency, EfficiencyMap, MachineType, MapError};
-use super::loss_model::MIN_EFFICIENCY;
+use super::drive_map::{DriveEfficiency, MachineType};
+use super::loss_model::{LossModel, MIN_EFFICIENCY};
 use super::params::{
     AuxParams, BatteryParams, ChargingParams, DrivetrainParams, MassParams, MotorParams,
     OfficialFigures, RegenParams, RoadLoad, VehicleParams,
 };
 
-/// The global parameters. Gear ratio, tyre and top speed only set the motor's maximum speed,
-/// and the efficiency map is normalised to it, so what matters is `v / v_top` and the torque
-/// envelope (base speed = [`super::params::DEFAULT_BASE_SPEED_FRACTION`] of maximum speed).
+/// System voltage assumed where none is known, V (the common 350–450 V class).
+pub const DEFAULT_SYSTEM_VOLTAGE_V: f64 = 400.0;
+
+/// The global parameters. Gear ratio, tyre and top speed only set the motor's maximum speed
+/// of the EPA rows (the files give their own), and the loss model is normalised to it, so what
+/// matters is `v / v_top` and the torque envelope.
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub struct GenericPowertrain {
     /// ε: the dyno simulates the test weight; the car's own wheels, shafts and rotor spin too.
@@ -36,31 +58,34 @@ pub struct GenericPowertrain {
     pub charger_efficiency: f64,
     /// Constant load while the car is switched on (control units, pumps, fans, 12 V DC/DC), W.
     pub base_load_w: f64,
-    /// Usable battery energy assumed for every vehicle, kWh: it only sets the battery's charge
+    /// Usable battery energy assumed for every EPA row, kWh: it only sets the battery's charge
     /// power limit (2 C → far above any cycle's regeneration).
     pub usable_kwh: f64,
-    /// Multiplies the losses `1 − η` of the generic PMSM and induction maps. The maps were
-    /// built from 2004–2012 benchmark drives; below 1 also because the target coast-down
-    /// road load already contains the no-load drag (iron, windage, gears) of the spinning drive.
+    /// S for permanent-magnet machines.
     pub loss_scale: f64,
-    /// The same for externally excited machines (their rotor excitation costs at light load,
-    /// and without excitation they add no drag to the coast-down, so nothing is double-counted).
-    pub eesm_loss_scale: f64,
-    /// Drive power that the map and the torque envelope are scaled to is at most this, kW:
-    /// the part-load losses of a 400–800 kW dual-motor drive do not grow with its peak rating
-    /// (one motor carries light loads; no-load losses are designed down).
-    pub map_power_cap_kw: f64,
+    /// S for machines without magnets (induction, externally excited).
+    pub excited_loss_scale: f64,
+    /// β: no-load losses ∝ rating^β beyond the range of machine classes.
+    pub size_exponent: f64,
+    /// k₂: share of a second motor's idle loss paid on the road.
+    pub second_motor_drag: f64,
+    /// γ: inverter (current-proportional) losses ∝ (400 V / U)^γ; 1 by physics (current ∝
+    /// power / voltage), not fitted.
+    pub voltage_exponent: f64,
 }
 
 impl GenericPowertrain {
     /// Fitted on the 161 quality-A rows of the EPA calibration set (`examples/epa_fit.rs`,
-    /// `docs/epa.md`): UDDS MAPE 4.49 %, HWFET MAPE 3.31 % at the wall (objective
-    /// mean(MAPE) 3.90 %). Fitted, then rounded: charger 0.8942, k_rec 0.8386, loss scale
-    /// 0.5289, EESM loss scale 1.1037, map power cap 229.95 kW. Fixed at physical values (the
-    /// fit is flat in them): ε 1.03 (driven wheels, shafts and rotor on the dyno: ≈ 2–5 % of
-    /// the test weight), η_m 0.99 (the target coast-down already holds the gears' drag), η_e
-    /// 0.98 (battery at < C/5), base load 250 W (MODEL.md default), regeneration down to
-    /// 5 km/h, top speed 180 km/h with gear 9.0 and tyre 0.68 m (≈ 12 600 rpm), 75 kWh.
+    /// `docs/epa.md`) from the neutral start `app::epa_fit::FIT_START`: UDDS MAPE 4.19 %,
+    /// HWFET MAPE 3.56 % at the wall (objective 3.877 %); leave-one-make-out 4.64 % / 3.91 %.
+    /// Fitted: charger 0.9150, k_rec 0.8672, S (magnets) 0.6406, S (no magnets) 1.6375,
+    /// β 0.0 (its bound: beyond 200–250 kW a drive's no-load loss does not grow with its
+    /// rating in this data), k₂ 0.7062. Fixed at physical values (the fit is flat in them):
+    /// ε 1.03 (driven wheels, shafts and rotor on the dyno: ≈ 2–5 % of the test weight), η_m
+    /// 0.99 (the target coast-down already holds the gears' drag), η_e 0.98 (battery at
+    /// < C/5), base load 250 W (MODEL.md default), regeneration down to 5 km/h, γ = 1
+    /// (current ∝ power / voltage), top speed 180 km/h with gear 9.0 and tyre 0.68 m
+    /// (≈ 12 600 rpm) for EPA rows, 75 kWh.
     pub const EPA_FIT: GenericPowertrain = GenericPowertrain {
         rotating_mass_factor: 1.03,
         top_speed_kmh: 180.0,
@@ -68,35 +93,147 @@ impl GenericPowertrain {
         tyre_diameter_m: 0.68,
         mechanical_efficiency: 0.99,
         electrical_efficiency: 0.98,
-        recuperation_factor: 0.84,
+        recuperation_factor: 0.8672,
         regen_min_speed_kmh: 5.0,
-        charger_efficiency: 0.894,
+        charger_efficiency: 0.9150,
         base_load_w: 250.0,
         usable_kwh: 75.0,
-        loss_scale: 0.53,
-        eesm_loss_scale: 1.10,
-        map_power_cap_kw: 230.0,
+        loss_scale: 0.6406,
+        excited_loss_scale: 1.6375,
+        size_exponent: 0.0,
+        second_motor_drag: 0.7062,
+        voltage_exponent: 1.0,
     };
 
-    /// The loss multiplier for a machine type.
+    /// The loss scale S of a machine type.
     #[must_use]
     pub fn loss_scale_for(&self, machine_type: MachineType) -> f64 {
         match machine_type {
-            MachineType::Eesm => self.eesm_loss_scale,
-            MachineType::Pmsm | MachineType::Induction => self.loss_scale,
+            MachineType::Pmsm => self.loss_scale,
+            MachineType::Eesm | MachineType::Induction => self.excited_loss_scale,
         }
     }
 
-    /// The power the map and envelope are scaled to, kW.
+    /// The regeneration parameters of the set.
     #[must_use]
-    pub fn map_power_kw(&self, power_kw: f64) -> f64 {
-        power_kw.min(self.map_power_cap_kw)
+    pub fn regen(&self) -> RegenParams {
+        RegenParams {
+            recuperation_factor: self.recuperation_factor,
+            min_speed_kmh: self.regen_min_speed_kmh,
+        }
     }
 }
 
-/// A map with its losses multiplied: `η' = 1 − scale·(1 − η)`, floored at the tables' minimum.
+/// A second motor (the front or rear axle of an AWD car), part of the drive's peak power.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct SecondMotor {
+    pub machine_type: MachineType,
+    pub power_kw: f64,
+}
+
+/// What is published of a drive.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct DriveSpec {
+    /// Type of the primary motor (the one carrying light loads).
+    pub machine_type: MachineType,
+    /// Peak system power of all motors, kW.
+    pub power_kw: f64,
+    pub second: Option<SecondMotor>,
+    /// Battery / inverter DC voltage class, V (e.g. 800 for E-GMP, Taycan).
+    pub system_voltage_v: Option<f64>,
+    /// Multiplies every loss of this drive: 1 unless the car's own measurement says more
+    /// (a vehicle file's sourced `motor.own_loss_factor`).
+    pub own_loss_factor: f64,
+}
+
+/// No-load size factor of a machine rated `power_kw` whose class coefficients were taken at
+/// `class_kw`: (P / P_class)^(β − 1), so that its absolute no-load loss ∝ P^β.
+fn size_factor(power_kw: f64, class_kw: f64, beta: f64) -> f64 {
+    if power_kw > 0.0 && class_kw > 0.0 {
+        (power_kw / class_kw).powf(beta - 1.0)
+    } else {
+        1.0
+    }
+}
+
+/// Efficiency of the drive at normalised speed `s` and torque fraction `t` of its envelope.
+#[derive(Copy, Clone, Debug)]
+pub struct DriveLosses {
+    primary: LossModel,
+    /// Multiplies the primary's no-load loss: S·(P₁/P)·size(P₁).
+    primary_no_load: f64,
+    /// Multiplies copper and linear: S, and the voltage factor on linear.
+    scale: f64,
+    linear_factor: f64,
+    second: Option<(LossModel, f64)>,
+}
+
+impl DriveLosses {
+    /// # Panics
+    /// Never: the shipped classes cover every machine type (a unit test checks it).
+    #[must_use]
+    pub fn new(spec: &DriveSpec, g: &GenericPowertrain) -> Self {
+        let total = spec.power_kw.max(1.0);
+        let p2 = spec
+            .second
+            .map_or(0.0, |m| m.power_kw.clamp(0.0, 0.5 * total));
+        let p1 = total - p2;
+        let (primary, class1) = LossModel::interpolated(spec.machine_type, p1)
+            .expect("the shipped classes cover every machine type");
+        let own = spec.own_loss_factor;
+        let scale = g.loss_scale_for(spec.machine_type) * own;
+        let u = spec
+            .system_voltage_v
+            .filter(|u| *u > 0.0)
+            .unwrap_or(DEFAULT_SYSTEM_VOLTAGE_V);
+        let second = spec.second.filter(|_| p2 > 0.0).map(|m| {
+            let (model, class2) = LossModel::interpolated(m.machine_type, p2)
+                .expect("the shipped classes cover every machine type");
+            let k = g.loss_scale_for(m.machine_type)
+                * own
+                * g.second_motor_drag
+                * (p2 / total)
+                * size_factor(p2, class2, g.size_exponent);
+            (model, k)
+        });
+        DriveLosses {
+            primary,
+            primary_no_load: scale * (p1 / total) * size_factor(p1, class1, g.size_exponent),
+            scale,
+            linear_factor: (DEFAULT_SYSTEM_VOLTAGE_V / u).powf(g.voltage_exponent),
+            second,
+        }
+    }
+
+    #[must_use]
+    pub fn efficiency(&self, s: f64, t: f64) -> f64 {
+        let q = self.primary.parts(s, t);
+        let mut losses = self.scale * (q.copper + q.linear * self.linear_factor)
+            + self.primary_no_load * q.no_load;
+        if let Some((m, k)) = &self.second {
+            losses += k * m.idle_loss(s);
+        }
+        (q.output / (q.output + losses)).max(MIN_EFFICIENCY)
+    }
+
+    /// The drive's table for the model step.
+    #[must_use]
+    pub fn table(&self) -> DriveEfficiency {
+        let p1 = self.primary.rated_power_kw;
+        DriveEfficiency::from_fn(|s, t| self.efficiency(s, t), (p1, p1, 0.0))
+    }
+}
+
+/// The drive efficiency of a drive under the fitted set.
 #[must_use]
-pub fn scaled_map(map: &EfficiencyMap, scale: f64) -> EfficiencyMap {
+pub fn fitted_drive(spec: &DriveSpec, g: &GenericPowertrain) -> DriveEfficiency {
+    DriveLosses::new(spec, g).table()
+}
+
+/// A map with its losses multiplied: `η' = 1 − scale·(1 − η)`, floored at the tables' minimum
+/// (a vehicle file's `map_loss_scale` override of the generic maps).
+#[must_use]
+pub fn scaled_map(map: &super::drive_map::EfficiencyMap, scale: f64) -> super::EfficiencyMap {
     let mut m = map.clone();
     for row in &mut m.efficiency {
         for e in row.iter_mut() {
@@ -106,23 +243,7 @@ pub fn scaled_map(map: &EfficiencyMap, scale: f64) -> EfficiencyMap {
     m
 }
 
-/// The drive efficiency of a generic vehicle: the maps of its machine type with the type's
-/// loss scale, interpolated at the (capped) drive power.
-pub fn generic_drive(
-    maps: &[EfficiencyMap],
-    v: &GenericVehicle,
-    g: &GenericPowertrain,
-) -> Result<DriveEfficiency, MapError> {
-    let scale = g.loss_scale_for(v.machine_type);
-    let of_type: Vec<EfficiencyMap> = maps
-        .iter()
-        .filter(|m| m.machine_type == v.machine_type)
-        .map(|m| scaled_map(m, scale))
-        .collect();
-    DriveEfficiency::for_drive(&of_type, v.machine_type, g.map_power_kw(v.power_kw))
-}
-
-/// What is known of one vehicle.
+/// What is known of one EPA test vehicle.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GenericVehicle {
     pub name: String,
@@ -131,14 +252,11 @@ pub struct GenericVehicle {
     pub f0_n: f64,
     pub f1_n_per_mps: f64,
     pub f2_n_per_mps2: f64,
-    pub machine_type: MachineType,
-    /// Drive power, kW (capped at `map_power_cap_kw` for the map and the envelope).
-    pub power_kw: f64,
+    pub drive: DriveSpec,
 }
 
 /// Full vehicle parameters from the known figures and the global set. The mass goes into
-/// `curb_mass_kg`: run it with zero payload. The drive power is the capped one, so the
-/// envelope matches the map (the EPA cycles need well under 150 kW of any car in the set).
+/// `curb_mass_kg`: run it with zero payload.
 #[must_use]
 pub fn generic_params(v: &GenericVehicle, g: &GenericPowertrain) -> VehicleParams {
     VehicleParams {
@@ -160,17 +278,18 @@ pub fn generic_params(v: &GenericVehicle, g: &GenericPowertrain) -> VehicleParam
             electrical_efficiency: g.electrical_efficiency,
         },
         motor: MotorParams {
-            machine_type: v.machine_type,
-            max_power_kw: g.map_power_kw(v.power_kw),
+            machine_type: v.drive.machine_type,
+            max_power_kw: v.drive.power_kw,
             max_torque_nm: None,
             max_regen_power_kw: None,
             map_file: None,
             map_loss_scale: None,
+            second_motor_kw: v.drive.second.map(|m| m.power_kw),
+            second_machine_type: v.drive.second.map(|m| m.machine_type),
+            system_voltage_v: v.drive.system_voltage_v,
+            own_loss_factor: None,
         },
-        regen: RegenParams {
-            recuperation_factor: g.recuperation_factor,
-            min_speed_kmh: g.regen_min_speed_kmh,
-        },
+        regen: g.regen(),
         battery: BatteryParams {
             usable_kwh: g.usable_kwh,
             max_charge_power_kw: None,
@@ -191,6 +310,16 @@ pub fn generic_params(v: &GenericVehicle, g: &GenericPowertrain) -> VehicleParam
 mod tests {
     use super::*;
 
+    fn spec(power_kw: f64) -> DriveSpec {
+        DriveSpec {
+            machine_type: MachineType::Pmsm,
+            power_kw,
+            second: None,
+            system_voltage_v: None,
+            own_loss_factor: 1.0,
+        }
+    }
+
     #[test]
     fn builds_valid_params() {
         let v = GenericVehicle {
@@ -199,8 +328,7 @@ mod tests {
             f0_n: 130.0,
             f1_n_per_mps: -1.0,
             f2_n_per_mps2: 0.4,
-            machine_type: MachineType::Pmsm,
-            power_kw: 150.0,
+            drive: spec(150.0),
         };
         let p = generic_params(&v, &GenericPowertrain::EPA_FIT);
         p.validate().unwrap();
@@ -213,8 +341,99 @@ mod tests {
     }
 
     #[test]
+    fn loss_model_by_hand() {
+        let g = GenericPowertrain {
+            loss_scale: 0.5,
+            size_exponent: 0.5,
+            second_motor_drag: 1.0,
+            voltage_exponent: 1.0,
+            ..GenericPowertrain::EPA_FIT
+        };
+        // 100 kW PMSM class: base 0.30, copper 0.038, linear 0.027, iron 0.016, windage
+        // 0.004, constant 0.0025. At s = 0.3 (base speed), t = 0.5: τ = 0.5, output 0.5;
+        // copper 0.038·0.25 = 0.0095; linear 0.0135; no-load 0.016·0.3^1.5 + 0.004·0.027
+        // + 0.0025 = 0.0026290 + 0.000108 + 0.0025 = 0.0052370.
+        let d = DriveLosses::new(&spec(100.0), &g);
+        let l = 0.5 * (0.0095 + 0.0135 + 0.005_237_0);
+        let e = d.efficiency(0.3, 0.5);
+        assert!((e - 0.5 / (0.5 + l)).abs() < 1e-6, "{e}");
+        // 800 V with γ = 1: linear halves.
+        let hv = DriveLosses::new(
+            &DriveSpec {
+                system_voltage_v: Some(800.0),
+                ..spec(100.0)
+            },
+            &g,
+        );
+        let l = 0.5 * (0.0095 + 0.00675 + 0.005_237_0);
+        assert!((hv.efficiency(0.3, 0.5) - 0.5 / (0.5 + l)).abs() < 1e-6);
+        // 800 kW: four times the top class (200 kW), β = 0.5 → no-load per unit × 4^−0.5.
+        let big = DriveLosses::new(&spec(800.0), &g);
+        let (c200, _) = LossModel::interpolated(MachineType::Pmsm, 200.0).unwrap();
+        let q = c200.parts(0.3, 0.5);
+        let l = 0.5 * (q.copper + q.linear + 0.5 * q.no_load);
+        assert!((big.efficiency(0.3, 0.5) - q.output / (q.output + l)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_second_motor_adds_its_idle_drag() {
+        let g = GenericPowertrain::EPA_FIT;
+        let one = DriveLosses::new(&spec(200.0), &g);
+        let awd = |t| {
+            DriveLosses::new(
+                &DriveSpec {
+                    second: Some(SecondMotor {
+                        machine_type: t,
+                        power_kw: 100.0,
+                    }),
+                    ..spec(200.0)
+                },
+                &g,
+            )
+        };
+        // light load at mid speed: the idle magnet machine costs more than an unexcited one
+        let (s, t) = (0.4, 0.05);
+        let pm = awd(MachineType::Pmsm).efficiency(s, t);
+        let im = awd(MachineType::Induction).efficiency(s, t);
+        assert!(pm < im, "{pm} {im}");
+        assert!(one.efficiency(s, t) > 0.0);
+        // with no drag share, an unexcited second motor changes nothing but the primary's
+        // class: 100 kW primary instead of 200 kW
+        let g0 = GenericPowertrain {
+            second_motor_drag: 0.0,
+            ..g
+        };
+        let a0 = DriveLosses::new(
+            &DriveSpec {
+                second: Some(SecondMotor {
+                    machine_type: MachineType::Pmsm,
+                    power_kw: 100.0,
+                }),
+                ..spec(200.0)
+            },
+            &g0,
+        );
+        assert!(a0.second.is_some_and(|(_, k)| k == 0.0));
+    }
+
+    #[test]
+    fn every_machine_type_has_classes() {
+        for t in [MachineType::Pmsm, MachineType::Induction, MachineType::Eesm] {
+            let d = fitted_drive(
+                &DriveSpec {
+                    machine_type: t,
+                    ..spec(120.0)
+                },
+                &GenericPowertrain::EPA_FIT,
+            );
+            let e = d.lookup(0.3, 0.5);
+            assert!((0.8..1.0).contains(&e), "{t:?} {e}");
+        }
+    }
+
+    #[test]
     fn scales_losses() {
-        let m = EfficiencyMap {
+        let m = crate::sim::vehicle::EfficiencyMap {
             machine_type: MachineType::Pmsm,
             rated_power_kw: 100.0,
             source: "test".into(),
@@ -229,8 +448,5 @@ mod tests {
         assert!((s.efficiency[0][0] - 0.525).abs() < 1e-12);
         // more losses than the map: floored, never below the tables' minimum
         assert_eq!(scaled_map(&m, 2.0).efficiency[0][0], MIN_EFFICIENCY);
-        let g = GenericPowertrain::EPA_FIT;
-        assert_eq!(g.map_power_kw(100.0), 100.0);
-        assert_eq!(g.map_power_kw(800.0), g.map_power_cap_kw);
     }
 }

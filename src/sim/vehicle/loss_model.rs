@@ -143,25 +143,80 @@ impl LossModel {
             .collect()
     }
 
-    /// Efficiency at normalised speed `s` and torque fraction of the envelope `t`, both 0…1.
+    /// Output and losses per unit of rating at normalised speed `s` and torque fraction of
+    /// the envelope `t`, both 0…1.
     #[must_use]
-    pub fn efficiency(&self, s: f64, t: f64) -> f64 {
+    pub fn parts(&self, s: f64, t: f64) -> LossParts {
         let w = s / self.base_speed_fraction;
         let torque_limit = if w <= 1.0 { 1.0 } else { 1.0 / w };
         let tau = t * torque_limit;
-        let p = tau * w;
         let flux = match self.machine_type {
             MachineType::Eesm => 0.3 + 0.7 * tau,
             _ => 1.0,
         };
-        let losses = self.copper * tau * tau
-            + self.iron * s.powf(1.5) * flux
-            + self.windage * s.powi(3)
-            + self.constant
-            + self.linear * tau;
+        LossParts {
+            output: tau * w,
+            copper: self.copper * tau * tau,
+            linear: self.linear * tau,
+            no_load: self.iron * s.powf(1.5) * flux + self.windage * s.powi(3) + self.constant,
+        }
+    }
+
+    /// The no-load loss of the machine spinning idle at `s` with no torque asked of it, per
+    /// unit of rating. Magnets keep their flux (iron loss) and the inverter stays on; an
+    /// induction or externally excited machine left unexcited only drags its bearings and air.
+    #[must_use]
+    pub fn idle_loss(&self, s: f64) -> f64 {
+        match self.machine_type {
+            MachineType::Pmsm => self.iron * s.powf(1.5) + self.windage * s.powi(3) + self.constant,
+            MachineType::Induction | MachineType::Eesm => self.windage * s.powi(3),
+        }
+    }
+
+    /// Efficiency at normalised speed `s` and torque fraction of the envelope `t`, both 0…1.
+    #[must_use]
+    pub fn efficiency(&self, s: f64, t: f64) -> f64 {
+        let q = self.parts(s, t);
+        let losses = q.copper + q.no_load + q.linear;
         // At zero output the efficiency is zero; the tables keep a small floor so that a
         // lookup next to the axes never divides by zero.
-        (p / (p + losses)).max(MIN_EFFICIENCY)
+        (q.output / (q.output + losses)).max(MIN_EFFICIENCY)
+    }
+
+    /// The shipped class coefficients of `machine_type` interpolated linearly in rating at
+    /// `power_kw` (clamped to the range of classes), and that clamped rating.
+    #[must_use]
+    pub fn interpolated(machine_type: MachineType, power_kw: f64) -> Option<(LossModel, f64)> {
+        let mut classes: Vec<LossModel> = Self::shipped()
+            .into_iter()
+            .filter(|m| m.machine_type == machine_type)
+            .collect();
+        classes.sort_by(|a, b| a.rated_power_kw.total_cmp(&b.rated_power_kw));
+        let (first, last) = (classes.first()?, classes.last()?);
+        let p = power_kw.clamp(first.rated_power_kw, last.rated_power_kw);
+        // p ≤ the last rating, so `upper` is a valid index
+        let upper = classes.partition_point(|m| m.rated_power_kw < p);
+        let hi = &classes[upper];
+        let lo = if upper == 0 { hi } else { &classes[upper - 1] };
+        let w = if hi.rated_power_kw > lo.rated_power_kw {
+            (p - lo.rated_power_kw) / (hi.rated_power_kw - lo.rated_power_kw)
+        } else {
+            0.0
+        };
+        let mix = |a: f64, b: f64| a + (b - a) * w;
+        Some((
+            LossModel {
+                machine_type,
+                rated_power_kw: p,
+                base_speed_fraction: mix(lo.base_speed_fraction, hi.base_speed_fraction),
+                copper: mix(lo.copper, hi.copper),
+                iron: mix(lo.iron, hi.iron),
+                windage: mix(lo.windage, hi.windage),
+                constant: mix(lo.constant, hi.constant),
+                linear: mix(lo.linear, hi.linear),
+            },
+            p,
+        ))
     }
 
     #[must_use]
@@ -206,6 +261,18 @@ impl LossModel {
     }
 }
 
+/// Output and the losses by kind, per unit of rating (see the module comment).
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct LossParts {
+    pub output: f64,
+    /// ∝ torque².
+    pub copper: f64,
+    /// ∝ current: inverter conduction and switching (and an EESM's rotor field).
+    pub linear: f64,
+    /// Iron, windage and the constant electronics loss.
+    pub no_load: f64,
+}
+
 /// Floor of tabulated efficiencies (only reached within one grid step of zero speed or torque).
 pub const MIN_EFFICIENCY: f64 = 0.05;
 
@@ -231,6 +298,23 @@ mod tests {
             // part-load fall-off: 5 % torque at 20 % speed is clearly worse than the peak
             assert!(m.efficiency(0.2, 0.05) < p - 0.05, "{}", m.file_name());
         }
+    }
+
+    #[test]
+    fn interpolates_class_coefficients() {
+        // PMSM classes 100 kW (copper 0.038, constant 0.0025) and 200 kW (0.038, 0.0020):
+        // 150 kW is half way → constant 0.00225; outside the classes, clamped.
+        let (m, p) = LossModel::interpolated(MachineType::Pmsm, 150.0).unwrap();
+        assert_eq!(p, 150.0);
+        assert!((m.constant - 0.00225).abs() < 1e-12);
+        assert!((m.linear - 0.030).abs() < 1e-12);
+        let (m, p) = LossModel::interpolated(MachineType::Pmsm, 500.0).unwrap();
+        assert_eq!((p, m.constant), (200.0, 0.0020));
+        let (m, p) = LossModel::interpolated(MachineType::Eesm, 10.0).unwrap();
+        assert_eq!((p, m.constant), (45.0, 0.0020));
+        // idle: unexcited machines drag only windage
+        let (i, _) = LossModel::interpolated(MachineType::Induction, 75.0).unwrap();
+        assert!((i.idle_loss(0.5) - 0.005 * 0.125).abs() < 1e-12);
     }
 
     #[test]

@@ -6,6 +6,26 @@
 use serde::{Deserialize, Serialize};
 
 use super::drive_map::MachineType;
+use super::generic::{DriveSpec, GenericPowertrain, SecondMotor};
+
+/// The fitted set every file without an override uses (`generic.rs`, `docs/epa.md`).
+const FIT: GenericPowertrain = GenericPowertrain::EPA_FIT;
+
+fn fitted_mechanical_efficiency() -> f64 {
+    FIT.mechanical_efficiency
+}
+fn fitted_electrical_efficiency() -> f64 {
+    FIT.electrical_efficiency
+}
+fn fitted_recuperation_factor() -> f64 {
+    FIT.recuperation_factor
+}
+fn fitted_regen_min_speed_kmh() -> f64 {
+    FIT.regen_min_speed_kmh
+}
+fn fitted_charger_efficiency() -> f64 {
+    FIT.charger_efficiency
+}
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -138,9 +158,12 @@ pub struct DrivetrainParams {
     pub tyre_diameter_m: f64,
     /// Top speed of the vehicle, km/h (sets the motor's maximum speed with the gear ratio).
     pub top_speed_kmh: f64,
-    /// η_m: gears, differential, bearings.
+    /// η_m: gears, differential, bearings. Default: the fitted set's.
+    #[serde(default = "fitted_mechanical_efficiency")]
     pub mechanical_efficiency: f64,
-    /// η_e: battery and power electronics (the paper's 0.9 includes charging losses).
+    /// η_e: battery and DC wiring (the paper's 0.9 includes charging losses). Default: the
+    /// fitted set's.
+    #[serde(default = "fitted_electrical_efficiency")]
     pub electrical_efficiency: f64,
 }
 
@@ -161,11 +184,26 @@ pub struct MotorParams {
     /// interpolated generic maps.
     #[serde(default)]
     pub map_file: Option<String>,
-    /// Multiplies the generic maps' losses: η' = 1 − scale·(1 − η). The EPA fit over 161
-    /// current cars (docs/epa.md) gives 0.53 for PMSM and induction drives, 1.10 for EESM.
-    /// Default 1 (the maps as generated, which reproduce the paper's 2013 cars).
+    /// Override of the fitted drive model: the generic maps as generated, their losses
+    /// multiplied by this, η' = 1 − scale·(1 − η) (1: the maps that reproduce the paper's 2013
+    /// cars). Without it (and without `map_file`) the drive is the fitted loss model
+    /// (`generic.rs`), built from the machine type, power, second motor and voltage.
     #[serde(default)]
     pub map_loss_scale: Option<f64>,
+    /// Peak power of a second motor (AWD: the other axle), kW; part of `max_power_kw`.
+    #[serde(default)]
+    pub second_motor_kw: Option<f64>,
+    /// Machine type of the second motor (default: `machine_type`).
+    #[serde(default)]
+    pub second_machine_type: Option<MachineType>,
+    /// Battery / inverter DC voltage class, V (e.g. 800 for E-GMP); default 400.
+    #[serde(default)]
+    pub system_voltage_v: Option<f64>,
+    /// Multiplies every loss of the fitted drive model for this car. Only where the car's own
+    /// measurement says more (its EPA dynamometer rows, `examples/own_loss_factor.rs`), with
+    /// the source in a comment; default 1.
+    #[serde(default)]
+    pub own_loss_factor: Option<f64>,
 }
 
 /// Base speed as a fraction of maximum motor speed when no peak torque is given: traction
@@ -175,18 +213,18 @@ pub const DEFAULT_BASE_SPEED_FRACTION: f64 = 1.0 / 3.0;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RegenParams {
-    /// k_rec: share of the braking power offered to the generator (paper Table III: 0.61).
+    /// k_rec: share of the braking power offered to the generator (paper Table III: 0.61;
+    /// default: the fitted set's).
+    #[serde(default = "fitted_recuperation_factor")]
     pub recuperation_factor: f64,
     /// Below this speed regeneration fades linearly to zero, km/h.
+    #[serde(default = "fitted_regen_min_speed_kmh")]
     pub min_speed_kmh: f64,
 }
 
 impl Default for RegenParams {
     fn default() -> Self {
-        RegenParams {
-            recuperation_factor: 0.61,
-            min_speed_kmh: 5.0,
-        }
+        FIT.regen()
     }
 }
 
@@ -238,7 +276,8 @@ pub struct ChargingParams {
     pub ac_max_kw: f64,
     /// DC fast-charging limit, kW (0 = none).
     pub dc_max_kw: f64,
-    /// Wall → battery efficiency when charging.
+    /// Wall → battery efficiency when charging (default: the fitted set's).
+    #[serde(default = "fitted_charger_efficiency")]
     pub efficiency: f64,
     /// Charging curve: SOC points (%, ascending) and the battery-side power limit at each (kW).
     /// Empty: a default taper (full power to 80 %, linear to 20 % of it at 100 %).
@@ -256,7 +295,7 @@ impl Default for ChargingParams {
         ChargingParams {
             ac_max_kw: 7.4,
             dc_max_kw: 0.0,
-            efficiency: 0.9,
+            efficiency: FIT.charger_efficiency,
             curve_soc_pct: Vec::new(),
             curve_power_kw: Vec::new(),
             curve_source: None,
@@ -468,6 +507,40 @@ impl VehicleParams {
                 "must be between 0.1 and 2",
             );
         }
+        if let Some(p) = mo.second_motor_kw {
+            check(
+                &mut e,
+                "motor.second_motor_kw",
+                p,
+                p > 0.0 && p < mo.max_power_kw,
+                "must be above 0 and below max_power_kw (which holds both motors)",
+            );
+        }
+        if mo.second_machine_type.is_some() && mo.second_motor_kw.is_none() {
+            e.push(ParamError {
+                field: "motor.second_machine_type",
+                value: String::new(),
+                problem: "needs motor.second_motor_kw".into(),
+            });
+        }
+        if let Some(f) = mo.own_loss_factor {
+            check(
+                &mut e,
+                "motor.own_loss_factor",
+                f,
+                (0.3..=3.0).contains(&f),
+                "must be between 0.3 and 3",
+            );
+        }
+        if let Some(u) = mo.system_voltage_v {
+            check(
+                &mut e,
+                "motor.system_voltage_v",
+                u,
+                (100.0..=1500.0).contains(&u),
+                "must be between 100 and 1500 V",
+            );
+        }
         if let Some(p) = mo.max_regen_power_kw {
             check(
                 &mut e,
@@ -611,6 +684,22 @@ impl VehicleParams {
     pub fn max_motor_speed_radps(&self) -> f64 {
         let d = &self.drivetrain;
         crate::sim::units::motor_speed_radps(d.top_speed_kmh / 3.6, d.gear_ratio, d.tyre_diameter_m)
+    }
+
+    /// The drive as the fitted loss model sees it.
+    #[must_use]
+    pub fn drive_spec(&self) -> DriveSpec {
+        let m = &self.motor;
+        DriveSpec {
+            machine_type: m.machine_type,
+            power_kw: m.max_power_kw,
+            second: m.second_motor_kw.map(|power_kw| SecondMotor {
+                machine_type: m.second_machine_type.unwrap_or(m.machine_type),
+                power_kw,
+            }),
+            system_voltage_v: m.system_voltage_v,
+            own_loss_factor: m.own_loss_factor.unwrap_or(1.0),
+        }
     }
 
     /// Peak torque (N·m), given or implied by the default base speed.

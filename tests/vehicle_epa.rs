@@ -1,0 +1,85 @@
+//! Every current-EV vehicle file whose car is in the EPA data reproduces its own EPA rows
+//! within 5 % at the wall (issue 13): the file as shipped — the fitted powertrain set, the
+//! file's own mass convention, ε, gearing and drive — run at the row's equivalent test weight
+//! on UDDS and HWFET, against the wall energy EPA measured (`udds_unadj_wh_per_km`,
+//! `hwfet_unadj_wh_per_km`: independent measurements, not produced by this code).
+use std::path::Path;
+
+use evshadow::app::epa::{BUNDLED_EPA_CSV, EpaBench, read_epa_csv};
+use evshadow::app::vehicles::{load_vehicle, vehicle_files};
+
+/// Files and the EPA rows of their car. A file whose comments name a row must be listed
+/// here (checked below), so a row cannot drop out silently.
+const FILE_ROWS: &[(&str, &[&str])] = &[
+    ("chevrolet-bolt-ev-2020.toml", &["MY2020-0050N002EA-cfg0"]),
+    (
+        "hyundai-ioniq6-long-range-rwd-18in.toml",
+        &["MY2023-CE1U467EA114R-cfg0"],
+    ),
+    (
+        "hyundai-kona-electric-64kwh-2019.toml",
+        &["MY2019-OS9F6EU03AC-cfg0"],
+    ),
+    ("nissan-leaf-40kwh-2018.toml", &["MY2018-KWB115-cfg2"]),
+    (
+        "tesla-model-y-long-range-awd.toml",
+        &["MY2022-YD222-231326-cfg0"],
+    ),
+];
+
+const LIMIT_PCT: f64 = 5.0;
+
+#[test]
+fn current_ev_files_reproduce_their_epa_rows() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("vehicles");
+    let rows = read_epa_csv(BUNDLED_EPA_CSV).unwrap();
+    let bench = EpaBench::new();
+    let mut failures = Vec::new();
+    let mut checked = 0;
+    for (file, ids) in FILE_ROWS {
+        let v = load_vehicle(&dir.join(file)).unwrap();
+        for id in *ids {
+            let row = rows
+                .iter()
+                .find(|r| r.vehicle_id == *id)
+                .unwrap_or_else(|| panic!("{file}: no EPA row {id}"));
+            let (udds, hwfet) = bench.vehicle_wall_wh_per_km(&v, row.etw_kg);
+            let eu = (udds / row.udds_measured_wh_per_km - 1.0) * 100.0;
+            let eh = (hwfet / row.hwfet_measured_wh_per_km - 1.0) * 100.0;
+            eprintln!(
+                "{file} {id}: UDDS {udds:.1} vs {:.1} ({eu:+.1} %), HWFET {hwfet:.1} vs {:.1} ({eh:+.1} %)",
+                row.udds_measured_wh_per_km, row.hwfet_measured_wh_per_km
+            );
+            if eu.abs() > LIMIT_PCT || eh.abs() > LIMIT_PCT {
+                failures.push(format!("{file} {id}: UDDS {eu:+.1} %, HWFET {eh:+.1} %"));
+            }
+            checked += 1;
+        }
+    }
+    assert!(checked >= FILE_ROWS.len());
+    assert!(
+        failures.is_empty(),
+        "beyond {LIMIT_PCT} %:\n{}",
+        failures.join("\n")
+    );
+}
+
+#[test]
+fn every_file_naming_an_epa_row_is_checked() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("vehicles");
+    let ids: Vec<String> = read_epa_csv(BUNDLED_EPA_CSV)
+        .unwrap()
+        .into_iter()
+        .map(|r| r.vehicle_id)
+        .collect();
+    for f in vehicle_files(&dir).unwrap() {
+        let text = std::fs::read_to_string(&f).unwrap();
+        let name = f.file_name().unwrap().to_string_lossy().into_owned();
+        let named = ids.iter().any(|id| text.contains(id.as_str()));
+        let listed = FILE_ROWS.iter().any(|(file, _)| *file == name);
+        assert_eq!(
+            named, listed,
+            "{name}: names an EPA row = {named}, listed in FILE_ROWS = {listed}"
+        );
+    }
+}
