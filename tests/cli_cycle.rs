@@ -132,6 +132,20 @@ fn vehicles_command_lists_and_rejects() {
     .unwrap();
     let text = String::from_utf8(out).unwrap();
     assert!(text.contains("Nissan LEAF (2013)"), "{text}");
+    // per file, how its figures are sourced
+    assert!(text.contains("sources"), "{text}");
+    let leaf = text
+        .lines()
+        .find(|l| l.contains("nissan-leaf-40kwh-2018.toml"))
+        .unwrap();
+    assert!(
+        leaf.contains(" measured,") && leaf.contains(" published,") && leaf.contains(" estimated"),
+        "{leaf}"
+    );
+    assert!(
+        !leaf.contains(" 0 measured"),
+        "the EPA coast-down counts as measured: {leaf}"
+    );
 
     let dir = std::env::temp_dir().join(format!("evshadow-veh-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

@@ -7,7 +7,9 @@ use evshadow::sim::snapshot::{Event, VehicleSnapshot};
 use evshadow::sim::state::VehicleState;
 use evshadow::sim::time::Timestamp;
 use evshadow::sim::vehicle::params::ChargingParams;
-use states_support::{WH_PER_KM_AT_20, charger, constant, end, feed, params, run, t, udds};
+use states_support::{
+    WH_PER_KM_AT_20, charger, charging_0_9, constant, end, feed, params, run, t, udds,
+};
 
 /// UDDS without its standstill at both ends (so a trip is driving from its first step).
 fn trip(start: Timestamp) -> Vec<MotionInput> {
@@ -132,7 +134,14 @@ fn a_small_battery_runs_out_at_the_right_kilometre() {
     // 5 kWh at a constant 20 m/s: 103.0241 Wh/km (hand, see states_support), so the battery
     // is empty at 5000 / 103.0241 = 48.532 km, after 48 532.3 / 20 = 2426.62 s.
     // An hour at 20 m/s is 72 km: (72 − 48.532)·103.0241 Wh = 2417.7 Wh short.
-    let p = params(5.0, ChargingParams::default());
+    // η_charge 0.9 for the hand figures below (the default is the fitted set's 0.915)
+    let p = params(
+        5.0,
+        ChargingParams {
+            efficiency: 0.9,
+            ..ChargingParams::default()
+        },
+    );
     let mut r = run(&p, &RunConfig::new(150.0));
     let d = constant(20.0, 3600, t(0.0));
     feed(&mut r, &d, None, Some((48.2, 11.2)));
@@ -186,7 +195,7 @@ fn a_small_battery_runs_out_at_the_right_kilometre() {
 #[test]
 fn range_converges_on_a_constant_speed_drive() {
     // 50 kWh, reference 150 Wh/km (deliberately 46 % above the true 103.0241 Wh/km).
-    let p = params(50.0, ChargingParams::default());
+    let p = params(50.0, charging_0_9());
     let mut r = run(&p, &RunConfig::new(150.0));
     let truth = |r: &evshadow::sim::run::VehicleRun| r.battery().energy_wh / WH_PER_KM_AT_20;
     let err = |r: &evshadow::sim::run::VehicleRun| (r.range_km().0 - truth(r)) / truth(r);

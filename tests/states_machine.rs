@@ -9,7 +9,7 @@ use evshadow::sim::state::{
     Manual, Reason, StateInputs, Thresholds, Transition, VehicleState, next,
 };
 use evshadow::sim::vehicle::params::ChargingParams;
-use states_support::{constant, end, feed, params, run, t};
+use states_support::{charging_0_9, constant, end, feed, params, run, t};
 
 use VehicleState::{Charging, Depleted, Driving, Parked};
 
@@ -193,7 +193,7 @@ fn events(r: &mut evshadow::sim::run::VehicleRun) -> Vec<Event> {
 
 #[test]
 fn a_red_light_does_not_park_but_a_long_stop_does() {
-    let p = params(40.0, ChargingParams::default());
+    let p = params(40.0, charging_0_9());
     let mut r = run(&p, &cfg());
     let drive = constant(15.0, 120, t(0.0));
     feed(&mut r, &drive, None, None);
@@ -230,7 +230,7 @@ fn a_red_light_does_not_park_but_a_long_stop_does() {
 
 #[test]
 fn creeping_and_gps_jitter_do_not_unpark_but_driving_off_does() {
-    let p = params(40.0, ChargingParams::default());
+    let p = params(40.0, charging_0_9());
     let mut r = run(&p, &cfg());
     let stop = constant(0.0, 120, t(0.0));
     feed(&mut r, &stop, None, None);
@@ -264,7 +264,7 @@ fn creeping_and_gps_jitter_do_not_unpark_but_driving_off_does() {
 
 #[test]
 fn auxiliaries_draw_only_while_the_car_is_on() {
-    let p = params(40.0, ChargingParams::default());
+    let p = params(40.0, charging_0_9());
     let mut r = run(&p, &cfg());
     r.command(VehicleCommand::SetHeating(3));
     r.command(VehicleCommand::SetCooling(9)); // taken as 3
@@ -293,7 +293,7 @@ fn auxiliaries_draw_only_while_the_car_is_on() {
 
 #[test]
 fn policy_charges_after_n_minutes_of_a_stop() {
-    let p = params(40.0, ChargingParams::default());
+    let p = params(40.0, charging_0_9());
     let mut c = cfg();
     c.soc_start = 0.5;
     c.policy = Some(ChargePolicy {

@@ -11,6 +11,24 @@ use evshadow::app::vehicles::{load_vehicle, vehicle_files};
 /// Files and the EPA rows of their car. A file whose comments name a row must be listed
 /// here (checked below), so a row cannot drop out silently.
 const FILE_ROWS: &[(&str, &[&str])] = &[
+    (
+        "ford-mustang-mach-e-rwd-extended-2024.toml",
+        &["MY2024-RMA00007-cfg0"],
+    ),
+    (
+        "genesis-gv60-standard-rwd-2024.toml",
+        &["MY2024-JW1U4677E004R-cfg0"],
+    ),
+    (
+        "hyundai-ioniq5-long-range-rwd-2022.toml",
+        &["MY2022-NE-U267EA136R-cfg0"],
+    ),
+    (
+        "kia-ev9-long-range-rwd-2024.toml",
+        &["MY2024-MV-U369EA142R-cfg0"],
+    ),
+    ("nissan-ariya-87kwh-fwd-2023.toml", &["MY2023-URB467-cfg1"]),
+    ("vw-id4-pro-2024.toml", &["MY2024-VW316640473-cfg0"]),
     ("chevrolet-bolt-ev-2020.toml", &["MY2020-0050N002EA-cfg0"]),
     (
         "hyundai-ioniq6-long-range-rwd-18in.toml",
@@ -26,6 +44,12 @@ const FILE_ROWS: &[(&str, &[&str])] = &[
         &["MY2022-YD222-231326-cfg0"],
     ),
 ];
+
+/// Files that name an EPA row for its road load only: the row is another car.
+const ROAD_LOAD_ONLY: &[(&str, &str)] = &[(
+    "bmw-i3-60ah.toml",
+    "MY2018-V547803-cfg0 is the 94 Ah i3 of 2018 (heavier battery, other cells); the 60 Ah car has no EPA row in the data",
+)];
 
 const LIMIT_PCT: f64 = 5.0;
 
@@ -76,7 +100,8 @@ fn every_file_naming_an_epa_row_is_checked() {
         let text = std::fs::read_to_string(&f).unwrap();
         let name = f.file_name().unwrap().to_string_lossy().into_owned();
         let named = ids.iter().any(|id| text.contains(id.as_str()));
-        let listed = FILE_ROWS.iter().any(|(file, _)| *file == name);
+        let listed = FILE_ROWS.iter().any(|(file, _)| *file == name)
+            || ROAD_LOAD_ONLY.iter().any(|(file, _)| *file == name);
         assert_eq!(
             named, listed,
             "{name}: names an EPA row = {named}, listed in FILE_ROWS = {listed}"

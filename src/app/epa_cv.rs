@@ -22,8 +22,8 @@ const fn fold(
     (
         make,
         GenericPowertrain {
-            charger_efficiency,
             recuperation_factor,
+            charger_efficiency,
             loss_scale,
             excited_loss_scale,
             size_exponent,

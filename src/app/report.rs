@@ -159,6 +159,7 @@ pub fn vehicles_table(rows: &[Result<LoadedVehicle, VehicleError>]) -> String {
                     fig(o.nedc_wh_per_km),
                     fig(o.wltp_wh_per_km),
                     fig(o.epa_wh_per_km),
+                    v.sources.to_string(),
                 ]);
             }
             Err(e) => {
@@ -178,6 +179,7 @@ pub fn vehicles_table(rows: &[Result<LoadedVehicle, VehicleError>]) -> String {
             "NEDC",
             "WLTP",
             "EPA Wh/km",
+            "sources",
         ],
         &ok,
     );

@@ -436,6 +436,7 @@ pub fn apply(
             params: p,
             file: base.file.clone(),
             drive,
+            sources: base.sources,
         },
         payload_kg: payload,
         point: point.to_vec(),

@@ -15,6 +15,8 @@ pub struct LoadedVehicle {
     /// The path as the user gave it (reports show it).
     pub file: String,
     pub drive: Arc<DriveEfficiency>,
+    /// How the file's figures are sourced (`evshadow vehicles` shows it).
+    pub sources: SourceCoverage,
 }
 
 impl LoadedVehicle {
@@ -122,6 +124,7 @@ pub fn load_vehicle(path: &Path) -> Result<LoadedVehicle, VehicleError> {
         params,
         file,
         drive,
+        sources: SourceCoverage::of_text(&text),
     })
 }
 
@@ -212,4 +215,107 @@ pub fn map_file_text(map: &EfficiencyMap) -> String {
         list(&map.torque_fraction),
         rows.join("\n")
     )
+}
+
+/// How the figures of a vehicle file are sourced, by the comment next to each value (on its
+/// line, else the comment lines directly above it): `estimate`/`recalled` → estimated; EPA
+/// coast-down, test-car or dynamometer rows, logged or measured data → measured; any other
+/// source → published. Values without a comment are counted apart. `name` and `[official]`
+/// (comparison only) are not counted; values a file leaves out come from the fitted set.
+#[derive(Copy, Clone, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct SourceCoverage {
+    pub measured: usize,
+    pub published: usize,
+    pub estimated: usize,
+    pub unsourced: usize,
+}
+
+impl SourceCoverage {
+    #[must_use]
+    pub fn of_text(text: &str) -> Self {
+        let mut c = SourceCoverage::default();
+        let mut above: Vec<&str> = Vec::new();
+        let mut section = "";
+        for line in text.lines() {
+            let t = line.trim();
+            if t.starts_with('#') {
+                above.push(t);
+                continue;
+            }
+            if t.starts_with('[') {
+                section = t;
+                above.clear();
+                continue;
+            }
+            let Some((key, rest)) = t.split_once('=') else {
+                above.clear();
+                continue;
+            };
+            let key = key.trim();
+            let trailing = rest.find('#').map(|i| &rest[i..]);
+            let comment = trailing.map_or_else(|| above.join(" "), str::to_owned);
+            above.clear();
+            if key == "name" || section == "[official]" {
+                continue;
+            }
+            let lc = comment.to_lowercase();
+            let has = |words: &[&str]| words.iter().any(|w| lc.contains(w));
+            if comment.is_empty() {
+                c.unsourced += 1;
+            } else if has(&["estimate", "recalled", "assumed"]) {
+                c.estimated += 1;
+            } else if has(&[
+                "coast-down",
+                "epa row",
+                "test car list",
+                "dynamometer",
+                "measured",
+                "logs",
+                "own measurement",
+            ]) {
+                c.measured += 1;
+            } else {
+                c.published += 1;
+            }
+        }
+        c
+    }
+}
+
+impl std::fmt::Display for SourceCoverage {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} measured, {} published, {} estimated",
+            self.measured, self.published, self.estimated
+        )?;
+        if self.unsourced > 0 {
+            write!(f, ", {} without source", self.unsourced)?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod coverage_tests {
+    use super::SourceCoverage;
+
+    #[test]
+    fn classifies_by_the_comment_next_to_each_value() {
+        let text = "name = \"x\"\n[mass]\n# Without driver: 1 195 kg (BMW)\ncurb_mass_kg = 1195\n\
+                    rotating_mass_factor = 1.04  # estimate: wheels and rotor\n[road_load]\n\
+                    # Coast-down target coefficients of EPA row MY2018-X-cfg0\nf0_n = 1\n\
+                    f1_n_per_mps = 2\nf2_n_per_mps2 = 0.3\n[battery]\nusable_kwh = 40\n\
+                    [official]\nepa_wh_per_km = 170  # label\n";
+        // f0 takes the block above; f1, f2 and usable_kwh have none
+        assert_eq!(
+            SourceCoverage::of_text(text),
+            SourceCoverage {
+                measured: 1,
+                published: 1,
+                estimated: 1,
+                unsourced: 3
+            }
+        );
+    }
 }

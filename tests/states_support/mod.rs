@@ -129,3 +129,13 @@ pub fn charger(power_kw: f64) -> ChargerSpec {
         name: Some("work".into()),
     }
 }
+
+/// The default charging parameters with the η_charge 0.9 the hand calculations of the state
+/// tests use (the default is the fitted set's, `GenericPowertrain::EPA_FIT`).
+#[must_use]
+pub fn charging_0_9() -> ChargingParams {
+    ChargingParams {
+        efficiency: 0.9,
+        ..ChargingParams::default()
+    }
+}
