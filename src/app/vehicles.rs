@@ -165,6 +165,7 @@ pub fn bundled_vehicles() -> Result<Vec<LoadedVehicle>, VehicleError> {
                 params,
                 file,
                 drive,
+                sources: SourceCoverage::of_text(text),
             })
         })
         .collect()
