@@ -272,8 +272,9 @@ fn the_same_week_with_a_charger_on_the_way_passes_and_costs_by_hand() {
         p.minutes
     );
     assert!((v.public_minutes_added - p.minutes).abs() < 1e-9);
-    // Wall energy of the stop: (0.8 − SOC from) × 52 kWh / 0.87 (charging efficiency).
-    let hand_wall_wh = (0.8 - p.soc_from) * 52_000.0 / 0.87;
+    // Wall energy of the stop: (0.8 − SOC from) × 52 kWh / 0.915 (the fitted charger efficiency,
+    // `GenericPowertrain::EPA_FIT`, which the Zoe ZE50 file uses).
+    let hand_wall_wh = (0.8 - p.soc_from) * 52_000.0 / 0.915;
     assert!(
         (p.wall_wh - hand_wall_wh).abs() < 1.0,
         "{} vs {hand_wall_wh}",
@@ -288,9 +289,9 @@ fn the_same_week_with_a_charger_on_the_way_passes_and_costs_by_hand() {
     );
     // Home: every evening the car is back at ≈ 18:00 and charges inside the 17:00–09:00
     // window at 0.20, replacing that day's driving energy (it starts each day full); the
-    // Saturday's energy is not recharged within the history. Wall = battery / 0.87.
+    // Saturday's energy is not recharged within the history. Wall = battery / 0.915.
     let weekday_wh: f64 = v.per_day[..5].iter().map(|d| d.energy_battery_wh).sum();
-    let hand_home_wall = weekday_wh / 0.87;
+    let hand_home_wall = weekday_wh / 0.915;
     assert!(
         (v.energy_home_wall_wh - hand_home_wall).abs() < 0.01 * hand_home_wall,
         "{} vs {hand_home_wall}",
