@@ -9,7 +9,7 @@ use crate::app::cycles::{CYCLE_PAYLOAD_KG, builtin_cycle, run_cycle};
 use std::io::IsTerminal;
 
 use crate::app::headless::{HeadlessSinks, replay_file};
-use crate::app::live::{LiveInput, LiveOptions, RecordArgs, run_live};
+use crate::app::live::{LiveInput, LiveOptions, RecordArgs, TlsSetting, run_live};
 use crate::app::report;
 use crate::app::runtime::print_summary;
 use crate::app::setup::{SimOptions, load_named_or_bundled};
@@ -140,6 +140,18 @@ pub struct ListenArgs {
     /// Access token the phone must send (`?token=` or `Authorization: Bearer`); random when omitted.
     #[arg(long, env = "EVSHADOW_TOKEN", hide_env_values = true)]
     pub token: Option<String>,
+    /// Folder of the self-signed TLS certificate for the phone page (made on first use, then
+    /// reused) [default: $XDG_DATA_HOME/evshadow/tls or ~/.local/share/evshadow/tls].
+    #[arg(
+        long,
+        value_name = "DIR",
+        env = "EVSHADOW_TLS_DIR",
+        hide_env_values = true
+    )]
+    pub tls_dir: Option<std::path::PathBuf>,
+    /// Plain HTTP and WebSocket only: no certificate, no page over HTTPS.
+    #[arg(long, conflicts_with = "tls_dir")]
+    pub no_tls: bool,
     #[command(flatten)]
     pub common: LiveCommon,
 }
@@ -247,6 +259,11 @@ pub fn run() -> anyhow::Result<()> {
                 LiveInput::Listen {
                     bind: a.bind,
                     token: a.token.clone(),
+                    tls: match (&a.tls_dir, a.no_tls) {
+                        (_, true) => TlsSetting::Off,
+                        (Some(d), false) => TlsSetting::Dir(d.clone()),
+                        (None, false) => TlsSetting::UserDataDir,
+                    },
                 },
                 opts,
                 &mut stdout,

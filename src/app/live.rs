@@ -19,9 +19,14 @@ use super::runtime::{FRAME_QUEUE, Feed, PipelineEnd, PipelineTask, Transports, s
 use super::setup::SimOptions;
 use crate::ingest::decode::Decoders;
 use crate::ingest::source::limits::{ClientLimits, ListenLimits};
+use crate::ingest::source::tls::{
+    TlsError, TlsIdentity, default_tls_dir, load_or_create, subject_names,
+};
 use crate::ingest::source::token::AccessToken;
 use crate::ingest::source::ws_server::{ListenServer, qr_code_text};
-use crate::ingest::source::{FrameSink, SourceStats, SystemClock, parse_source_url, run_source};
+use crate::ingest::source::{
+    FrameSink, SourceStats, SystemClock, parse_source_url, phone_hosts, run_source,
+};
 use crate::sim::engine::{Engine, LiveSummary, RunSummary};
 use crate::sim::snapshot::Snapshot;
 use crate::tui::{TerminalGuard, UiOptions};
@@ -76,6 +81,7 @@ pub enum LiveInput {
     Listen {
         bind: SocketAddr,
         token: Option<String>,
+        tls: TlsSetting,
     },
     Connect {
         urls: Vec<String>,
@@ -84,6 +90,15 @@ pub enum LiveInput {
         file: PathBuf,
         speed: f64,
     },
+}
+
+/// Where `listen` keeps its certificate (TLS serves the phone page; plain HTTP always works).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum TlsSetting {
+    Off,
+    /// `$XDG_DATA_HOME/evshadow/tls` or `~/.local/share/evshadow/tls`.
+    UserDataDir,
+    Dir(PathBuf),
 }
 
 pub struct LiveOptions {
@@ -172,14 +187,27 @@ pub async fn run_live(input: LiveInput, mut opts: LiveOptions) -> anyhow::Result
         LiveInput::Listen { .. } | LiveInput::Replay { .. } => false,
     };
     let (feed, address, replay_speed) = match input {
-        LiveInput::Listen { bind, token } => {
+        LiveInput::Listen { bind, token, tls } => {
             let token = match token {
                 Some(t) => AccessToken::new(&t).context("--token")?,
                 None => AccessToken::generate().context("generating an access token")?,
             };
-            let server = ListenServer::bind(bind, token, opts.listen_limits.clone()).await?;
+            let mut server = ListenServer::bind(bind, token, opts.listen_limits.clone()).await?;
+            let identity = match tls {
+                TlsSetting::Off => None,
+                TlsSetting::UserDataDir => Some(default_tls_dir().ok_or(TlsError::NoDataDir)?),
+                TlsSetting::Dir(d) => Some(d),
+            }
+            .map(|dir| {
+                let names = subject_names(&phone_hosts(server.local_addr()));
+                load_or_create(&dir, &names)
+            })
+            .transpose()?;
+            if let Some(id) = &identity {
+                server = server.with_tls(Arc::clone(&id.config));
+            }
             let urls = server.phone_urls();
-            announce(&urls, server.local_addr(), opts.headless);
+            announce(&urls, server.local_addr(), identity.as_ref(), opts.headless);
             if let Some(tx) = opts.on_bound.take() {
                 let _ = tx.send(server.local_addr());
             }
@@ -403,11 +431,16 @@ fn redact(url: &str) -> String {
 }
 
 /// Tells the user what is exposed and what to type into the phone (stderr: stdout may be JSON).
-fn announce(urls: &[String], bound: SocketAddr, headless: bool) {
+fn announce(urls: &[String], bound: SocketAddr, tls: Option<&TlsIdentity>, headless: bool) {
     let mut err = std::io::stderr().lock();
+    let what = if tls.is_some() {
+        "the phone page /, WebSocket /ws and HTTP POST /push, over HTTPS or plain HTTP"
+    } else {
+        "WebSocket /ws and HTTP POST /push, plain HTTP"
+    };
     let _ = writeln!(
         err,
-        "evshadow listens on {bound} (WebSocket /ws and HTTP POST /push; every request needs the token)."
+        "evshadow listens on {bound} ({what}; every request needs the token)."
     );
     if bound.ip().is_unspecified() {
         let _ = writeln!(
@@ -415,8 +448,34 @@ fn announce(urls: &[String], bound: SocketAddr, headless: bool) {
             "It is reachable from every network this machine is on; use --bind to narrow it."
         );
     }
-    let _ = writeln!(err, "Type one of these into the phone app:");
-    for u in urls {
+    let (page, apps): (Vec<&String>, Vec<&String>) =
+        urls.iter().partition(|u| u.starts_with("https://"));
+    if let Some(id) = tls {
+        let _ = writeln!(
+            err,
+            "Open this in the phone's browser (no app needed; accept the certificate warning once):"
+        );
+        for u in &page {
+            let _ = writeln!(err, "  {u}");
+        }
+        let made = if id.created { "made now" } else { "reused" };
+        let _ = writeln!(
+            err,
+            "Certificate ({made}, {}): SHA-256 {}",
+            id.cert_path.display(),
+            id.fingerprint_sha256
+        );
+        if !id.missing_names.is_empty() {
+            let _ = writeln!(
+                err,
+                "The certificate does not name {} (a new network?); browsers warn once more. Delete {} for a new one.",
+                id.missing_names.join(", "),
+                id.cert_path.parent().unwrap_or(&id.cert_path).display()
+            );
+        }
+    }
+    let _ = writeln!(err, "Or type one of these into a phone app:");
+    for u in &apps {
         let _ = writeln!(err, "  {u}");
     }
     // The QR code headless too (a laptop with no dashboard still pairs a phone), but only on

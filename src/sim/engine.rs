@@ -310,7 +310,7 @@ impl Engine {
                 self.on_climate(c);
                 return;
             }
-            Sample::Pressure(_) => {}
+            Sample::Pressure(_) | Sample::Pause(_) => {}
         }
         let out: KinematicsOutput = self.kinematics.push(s);
         if let Some(r) = out.rejection {

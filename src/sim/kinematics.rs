@@ -339,6 +339,12 @@ impl Kinematics {
             Sample::Fix(fix) => self.push_fix(fix),
             Sample::Pressure(p) => self.push_pressure(p),
             Sample::Sky(_) | Sample::Climate(_) => KinematicsOutput::default(),
+            Sample::Pause(_) => {
+                // No known position from here: a hole up to the next fix is a gap, never a
+                // bridge (which needs the position just before the hole).
+                self.position = None;
+                KinematicsOutput::default()
+            }
         }
     }
 

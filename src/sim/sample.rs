@@ -109,6 +109,14 @@ pub enum Sample {
     Pressure(PressureSample),
     Sky(SkySample),
     Climate(ClimateSample),
+    Pause(PauseMark),
+}
+
+/// The source stopped observing at `time` (a phone page went to the background): where the
+/// car went until the next fix is unknown, so that hole is never bridged by a straight line.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PauseMark {
+    pub time: Timestamp,
 }
 
 impl Sample {
@@ -119,6 +127,7 @@ impl Sample {
             Sample::Pressure(p) => p.time,
             Sample::Sky(s) => s.time,
             Sample::Climate(c) => c.time,
+            Sample::Pause(p) => p.time,
         }
     }
 }

@@ -5,7 +5,7 @@ use std::io::Write;
 use std::net::SocketAddr;
 use std::time::Duration;
 
-use evshadow::app::live::{LiveInput, LiveOptions, RecordArgs, run_live};
+use evshadow::app::live::{LiveInput, LiveOptions, RecordArgs, TlsSetting, run_live};
 use evshadow::app::setup::SimOptions;
 use evshadow::sim::engine::RunSummary;
 use tokio::task::JoinHandle;
@@ -37,6 +37,30 @@ pub async fn listen_with(
     wait: Duration,
     customize: impl FnOnce(&mut LiveOptions),
 ) -> Listening {
+    listen_full(sim, record, token, json_out, wait, TlsSetting::Off, customize).await
+}
+
+/// [`listen`] with a TLS setting (the phone page over HTTPS).
+pub async fn listen_with_tls(
+    sim: SimOptions,
+    record: RecordArgs,
+    token: &str,
+    json_out: Box<dyn Write + Send>,
+    wait: Duration,
+    tls: TlsSetting,
+) -> Listening {
+    listen_full(sim, record, token, json_out, wait, tls, |_| {}).await
+}
+
+async fn listen_full(
+    sim: SimOptions,
+    record: RecordArgs,
+    token: &str,
+    json_out: Box<dyn Write + Send>,
+    wait: Duration,
+    tls: TlsSetting,
+    customize: impl FnOnce(&mut LiveOptions),
+) -> Listening {
     let cancel = CancellationToken::new();
     let (bound_tx, bound_rx) = tokio::sync::oneshot::channel();
     let mut opts = LiveOptions::new(sim, record, true, true);
@@ -48,6 +72,7 @@ pub async fn listen_with(
         LiveInput::Listen {
             bind: "127.0.0.1:0".parse().expect("a socket address"),
             token: Some(token.into()),
+            tls,
         },
         opts,
     ));

@@ -10,6 +10,8 @@
 //! 1. `class` → gpsd;
 //! 2. `payload` is an array → Sensor Logger envelope;
 //! 3. `"type":"android.gps"` → `SensaGram` GPS;
+//!    `coords` is an object → the phone page's position; `"type":"visibility"` → its
+//!    visibility mark ([`super::browser`]);
 //! 4. `latitude` or `longitude` → `SensorServer` GPS (also forks with `android.sensor.gps`);
 //! 5. `values` and `timestamp` → `SensorServer` / `SensaGram` sensor event;
 //! 6. `t` and one of `lat`, `lon`, `speed_mps` → evshadow's own format;
@@ -21,7 +23,8 @@
 use serde_json::{Map, Value};
 
 use super::{
-    Ctx, Excerpt, IgnoreReason, RejectReason, SourceState, drive_log, gpsd, own, phone_json,
+    Ctx, Excerpt, IgnoreReason, RejectReason, SourceState, browser, drive_log, gpsd, own,
+    phone_json,
 };
 use crate::sim::sample::Sample;
 use crate::sim::time::Timestamp;
@@ -32,6 +35,8 @@ pub enum JsonKind {
     Gpsd,
     SensorLogger,
     SensaGramGps,
+    BrowserPosition,
+    BrowserVisibility,
     SensorServerGps,
     SensorServerSensor,
     Evshadow,
@@ -50,6 +55,12 @@ pub fn json_kind(map: &Map<String, Value>) -> JsonKind {
     }
     if map.get("type").and_then(Value::as_str) == Some("android.gps") {
         return JsonKind::SensaGramGps;
+    }
+    if map.get("coords").is_some_and(Value::is_object) {
+        return JsonKind::BrowserPosition;
+    }
+    if map.get("type").and_then(Value::as_str) == Some("visibility") {
+        return JsonKind::BrowserVisibility;
     }
     if map.contains_key("latitude") || map.contains_key("longitude") {
         return JsonKind::SensorServerGps;
@@ -176,6 +187,8 @@ fn decode_object(v: &Value, ctx: &mut Ctx<'_>, state: &mut SourceState, out: &mu
         JsonKind::Gpsd => gpsd::decode(v, map, ctx, out),
         JsonKind::SensorLogger => phone_json::decode_sensor_logger(map, ctx, out),
         JsonKind::SensaGramGps => phone_json::decode_android_gps(v, true, ctx, state, out),
+        JsonKind::BrowserPosition => browser::decode_position(v, ctx, out),
+        JsonKind::BrowserVisibility => browser::decode_visibility(v, ctx, out),
         JsonKind::SensorServerGps => phone_json::decode_android_gps(v, false, ctx, state, out),
         JsonKind::SensorServerSensor => phone_json::decode_sensor_event(v, map, ctx, state, out),
         JsonKind::Evshadow => own::decode(v, ctx, out),

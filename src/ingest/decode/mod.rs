@@ -9,12 +9,14 @@
 //! - `SensorServer` / `SensaGram` GPS and sensor JSON, Sensor Logger push envelopes ([`phone_json`]);
 //! - gpsd JSON `TPV` / `SKY` ([`gpsd`]);
 //! - evshadow's own JSON line format ([`own`], `docs/own-format.md`);
-//! - vehicle loggers' CSV drive logs (`time_s,speed_kmh,…`, [`drive_log`]).
+//! - vehicle loggers' CSV drive logs (`time_s,speed_kmh,…`, [`drive_log`]);
+//! - the phone page's Geolocation API messages ([`browser`], `docs/browser-format.md`).
 //!
 //! Time: GNSS UTC and phone epoch times are absolute and used as they are. Phone sensor
 //! timestamps (ns since boot) are mapped onto the frame's `t_recv` base with a per-source
 //! offset ([`clock`]). A message without any time of its own gets `t_recv`.
 
+pub mod browser;
 mod clock;
 pub mod detect;
 pub mod drive_log;
@@ -64,7 +66,7 @@ pub struct Decoders {
 pub(crate) struct SourceState {
     pub(crate) nmea: nmea::NmeaState,
     pub(crate) clock: clock::DeviceClock,
-    recent: [Recent; 4],
+    recent: [Recent; 5],
     pub(crate) drive_log: Option<drive_log::DriveLogState>,
 }
 
@@ -274,6 +276,7 @@ impl Decoders {
                 Sample::Pressure(_) => 1,
                 Sample::Sky(_) => 2,
                 Sample::Climate(_) => 3,
+                Sample::Pause(_) => 4,
             };
             let recent = &mut state.recent[kind];
             if recent.is_duplicate(t) {
@@ -299,10 +302,12 @@ impl Decoders {
                     c.skies += 1;
                     total.skies += 1;
                 }
-                _ => {
+                3 => {
                     c.climates += 1;
                     total.climates += 1;
                 }
+                // Pauses are counted as messages (`messages_ok`) only.
+                _ => {}
             }
             out.swap(k, j);
             k += 1;

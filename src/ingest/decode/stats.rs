@@ -155,10 +155,12 @@ pub enum Format {
     Evshadow,
     /// A vehicle logger's CSV (`time_s,speed_kmh,…`, see [`super::drive_log`]).
     DriveLogCsv,
+    /// The phone page served by `listen` (`docs/browser-format.md`).
+    BrowserPage,
 }
 
 impl Format {
-    pub const ALL: [Format; 9] = [
+    pub const ALL: [Format; 10] = [
         Format::Nmea,
         Format::GnssLogger,
         Format::SensorServerGps,
@@ -168,6 +170,7 @@ impl Format {
         Format::Gpsd,
         Format::Evshadow,
         Format::DriveLogCsv,
+        Format::BrowserPage,
     ];
 
     /// Human-readable name, for `SourceHealth::format`.
@@ -183,6 +186,7 @@ impl Format {
             Format::Gpsd => "gpsd JSON",
             Format::Evshadow => "evshadow JSON",
             Format::DriveLogCsv => "drive log CSV",
+            Format::BrowserPage => "evshadow page (browser geolocation)",
         }
     }
 

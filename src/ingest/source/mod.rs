@@ -6,14 +6,17 @@
 //! socket read. Network errors are counted and reported in the stats, never fatal; the only
 //! errors a source returns are setup errors (binding a port).
 //!
-//! - [`ws_server`]: `listen` — one TCP port with WebSocket `/ws` and HTTP `POST /push`.
+//! - [`ws_server`]: `listen` — one TCP port (TLS or plain) with WebSocket `/ws`, HTTP
+//!   `POST /push` and the phone page ([`page`]); [`tls`] keeps its certificate.
 //! - [`ws_client`]: `connect ws://phone:8080/gps` (`SensorServer`), reconnecting.
 //! - [`tcp`]: `connect tcp://host:port` / `gpsd://host`, line framing, reconnecting.
 //! - [`udp`]: `udp://0.0.0.0:10110`, one datagram per frame.
 
 pub mod file;
 pub mod limits;
+pub mod page;
 pub mod tcp;
+pub mod tls;
 pub mod token;
 pub mod udp;
 pub mod ws_client;
@@ -33,7 +36,7 @@ use crate::sim::time::Timestamp;
 
 pub use limits::{Backoff, ClientLimits, DEFAULT_LISTEN_ADDR, ListenLimits, TokenBucket};
 pub use token::AccessToken;
-pub use ws_server::{ListenServer, phone_urls, qr_code_text};
+pub use ws_server::{ListenServer, page_urls, phone_hosts, phone_urls, qr_code_text};
 
 /// Where `t_recv` comes from. Production uses [`SystemClock`]; tests pass a closure.
 pub trait Clock: Send + Sync {

@@ -6,7 +6,14 @@
 //!   no format we decode, e.g. the phone app set to CSV); keep-alive, so
 //!   Sensor Logger's repeated posts reuse the connection. Source id `http:<peer ip>`
 //!   (stable across its reconnects, so decoders keep their time offset).
+//! - `GET /` → the phone page ([`super::page`]): the browser's Geolocation API streams to
+//!   `/ws` (or batches to `/push`). Needs the token like every other path.
 //! - anything else → `404`.
+//!
+//! TLS and plain HTTP share the port: a connection whose first byte is 0x16 (a TLS
+//! handshake record, RFC 8446 §5.1) is handed to rustls when a certificate is configured;
+//! anything else is read as plain HTTP (apps that cannot do TLS). The header deadline runs
+//! from accept, across the TLS handshake.
 //!
 //! HTTP is parsed here with `httparse`, so every limit applies before any work is done:
 //! header size and header timeout (slow loris), the access token before any body byte is
@@ -20,11 +27,13 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use futures_util::{SinkExt, StreamExt};
-use tokio::io::{AsyncReadExt, AsyncWriteExt};
+use tokio::io::{AsyncRead, AsyncReadExt, AsyncWrite, AsyncWriteExt};
 use tokio::net::{TcpListener, TcpStream};
 use tokio::sync::Semaphore;
 use tokio::task::JoinSet;
 use tokio::time::{Instant, timeout, timeout_at};
+use tokio_rustls::TlsAcceptor;
+use tokio_rustls::rustls::ServerConfig;
 use tokio_tungstenite::WebSocketStream;
 use tokio_tungstenite::tungstenite::Error as WsError;
 use tokio_tungstenite::tungstenite::Message;
@@ -44,6 +53,10 @@ use crate::ingest::frame::{FrameKind, SourceId};
 pub const WS_PATH: &str = "/ws";
 /// Path of the HTTP push endpoint.
 pub const PUSH_PATH: &str = "/push";
+/// Path of the phone page.
+pub const PAGE_PATH: &str = "/";
+/// First byte of a TLS record carrying a handshake (the ClientHello).
+const TLS_HANDSHAKE: u8 = 0x16;
 
 /// Read granularity while collecting a request head.
 const READ_CHUNK: usize = 4096;
@@ -60,6 +73,7 @@ pub struct ListenServer {
     local: SocketAddr,
     token: AccessToken,
     limits: ListenLimits,
+    tls: Option<Arc<ServerConfig>>,
 }
 
 impl ListenServer {
@@ -81,7 +95,20 @@ impl ListenServer {
             local,
             token,
             limits,
+            tls: None,
         })
+    }
+
+    /// Answers TLS ClientHellos with this configuration (plain HTTP keeps working).
+    #[must_use]
+    pub fn with_tls(mut self, config: Arc<ServerConfig>) -> Self {
+        self.tls = Some(config);
+        self
+    }
+
+    #[must_use]
+    pub fn has_tls(&self) -> bool {
+        self.tls.is_some()
     }
 
     #[must_use]
@@ -89,10 +116,17 @@ impl ListenServer {
         self.local
     }
 
-    /// The URLs to type into the phone (see [`phone_urls`]).
+    /// The URLs to type into the phone: with TLS the page URL first (see [`page_urls`]),
+    /// then the app URLs (see [`phone_urls`]).
     #[must_use]
     pub fn phone_urls(&self) -> Vec<String> {
-        phone_urls(self.local, &self.token)
+        let mut urls = if self.tls.is_some() {
+            page_urls(self.local, &self.token)
+        } else {
+            Vec::new()
+        };
+        urls.extend(phone_urls(self.local, &self.token));
+        urls
     }
 
     /// Serves until `cancel`; each connection runs in its own task and tracing span.
@@ -103,12 +137,14 @@ impl ListenServer {
             local,
             token,
             limits,
+            tls,
         } = self;
         let shared = Arc::new(Shared {
             ws_config: ws_config(&limits),
             token,
             limits,
             sink,
+            tls: tls.map(TlsAcceptor::from),
         });
         let slots = Arc::new(Semaphore::new(shared.limits.max_connections));
         let mut tasks = JoinSet::new();
@@ -123,6 +159,7 @@ impl ListenServer {
                 }
                 res = listener.accept() => match res {
                     Ok((stream, peer)) => {
+                        let accepted = Instant::now();
                         let Ok(permit) = Arc::clone(&slots).try_acquire_owned() else {
                             shared.sink.stats().count_refused();
                             tracing::debug!(%peer, "connection limit reached, refusing");
@@ -139,7 +176,7 @@ impl ListenServer {
                                 let _permit = permit;
                                 tokio::select! {
                                     () = cancel.cancelled() => {}
-                                    () = serve_connection(stream, peer, &shared) => {}
+                                    () = serve_socket(stream, peer, &shared, accepted) => {}
                                 }
                             }
                             .instrument(span),
@@ -165,6 +202,7 @@ struct Shared {
     limits: ListenLimits,
     ws_config: WebSocketConfig,
     sink: FrameSink,
+    tls: Option<TlsAcceptor>,
 }
 
 fn ws_config(limits: &ListenLimits) -> WebSocketConfig {
@@ -272,8 +310,8 @@ fn parse_head(buf: &[u8], max_headers: usize) -> Result<Option<Head>, HeadError>
 }
 
 /// Reads at most up to `max_total` buffered bytes; returns the bytes read (0 = EOF).
-async fn read_more(
-    stream: &mut TcpStream,
+async fn read_more<S: AsyncRead + Unpin>(
+    stream: &mut S,
     buf: &mut Vec<u8>,
     max_total: usize,
 ) -> std::io::Result<usize> {
@@ -291,13 +329,13 @@ async fn read_more(
 /// Collects one request head. The first request must be complete `header_timeout` after
 /// accept; a keep-alive request may start up to `keep_alive_idle` later and must then be
 /// complete `header_timeout` after its first byte.
-async fn read_head(
-    stream: &mut TcpStream,
+async fn read_head<S: AsyncRead + Unpin>(
+    stream: &mut S,
     buf: &mut Vec<u8>,
     limits: &ListenLimits,
-    first: bool,
+    first_deadline: Option<Instant>,
 ) -> Result<Head, HeadError> {
-    if !first && buf.is_empty() {
+    if first_deadline.is_none() && buf.is_empty() {
         match timeout(
             limits.keep_alive_idle,
             read_more(stream, buf, limits.max_head_bytes),
@@ -309,7 +347,7 @@ async fn read_head(
             Ok(Ok(_)) => {}
         }
     }
-    let deadline = Instant::now() + limits.header_timeout;
+    let deadline = first_deadline.unwrap_or_else(|| Instant::now() + limits.header_timeout);
     loop {
         if !buf.is_empty() {
             if let Some(head) = parse_head(buf, limits.max_headers)? {
@@ -332,7 +370,7 @@ async fn read_head(
     }
 }
 
-async fn write_all_timeout(stream: &mut TcpStream, bytes: &[u8]) -> bool {
+async fn write_all_timeout<S: AsyncWrite + Unpin>(stream: &mut S, bytes: &[u8]) -> bool {
     matches!(
         timeout(WRITE_TIMEOUT, stream.write_all(bytes)).await,
         Ok(Ok(()))
@@ -340,30 +378,125 @@ async fn write_all_timeout(stream: &mut TcpStream, bytes: &[u8]) -> bool {
 }
 
 /// Writes an empty-bodied response. With `keep_alive == false` the caller closes afterwards.
-async fn respond(stream: &mut TcpStream, status: &str, extra: &str, keep_alive: bool) -> bool {
+async fn respond<S: AsyncWrite + Unpin>(
+    stream: &mut S,
+    status: &str,
+    extra: &str,
+    keep_alive: bool,
+) -> bool {
     let conn = if keep_alive { "keep-alive" } else { "close" };
     let resp =
         format!("HTTP/1.1 {status}\r\nContent-Length: 0\r\nConnection: {conn}\r\n{extra}\r\n");
     write_all_timeout(stream, resp.as_bytes()).await
 }
 
+/// The body of a `401`: what to do, nothing about the server or the token.
+const UNAUTHORIZED_TEXT: &str = "evshadow: missing or wrong access token. Open the URL evshadow printed (it ends in ?token=...).\n";
+
+/// Answers with a body and closes.
+async fn respond_close_with<S: AsyncWrite + Unpin>(
+    stream: &mut S,
+    status: &str,
+    extra: &str,
+    body: &[u8],
+) {
+    let head = format!(
+        "HTTP/1.1 {status}\r\nContent-Length: {}\r\nConnection: close\r\n{extra}\r\n",
+        body.len()
+    );
+    if write_all_timeout(stream, &[head.as_bytes(), body].concat()).await {
+        let _ = timeout(WRITE_TIMEOUT, stream.shutdown()).await;
+    }
+}
+
+/// `GET /`: the phone page; returns whether the connection stays open.
+async fn serve_page<S: AsyncWrite + Unpin>(stream: &mut S, head: &Head) -> bool {
+    if head.method != "GET" {
+        respond_close(stream, "405 Method Not Allowed", "Allow: GET\r\n").await;
+        return false;
+    }
+    let keep_alive = if head.http10 {
+        head.conn_keep_alive
+    } else {
+        !head.conn_close
+    };
+    let page = super::page::page();
+    let conn = if keep_alive { "keep-alive" } else { "close" };
+    let resp_head = format!(
+        "HTTP/1.1 200 OK\r\nContent-Type: text/html; charset=utf-8\r\nContent-Length: {}\r\nConnection: {conn}\r\n{}\r\n",
+        page.html.len(),
+        page.headers,
+    );
+    let ok = write_all_timeout(
+        stream,
+        &[resp_head.as_bytes(), page.html.as_bytes()].concat(),
+    )
+    .await;
+    if !ok || !keep_alive {
+        let _ = timeout(WRITE_TIMEOUT, stream.shutdown()).await;
+        return false;
+    }
+    true
+}
+
 /// Answers and closes (FIN after the response, without reading what the peer still sends).
-async fn respond_close(stream: &mut TcpStream, status: &str, extra: &str) {
+async fn respond_close<S: AsyncWrite + Unpin>(stream: &mut S, status: &str, extra: &str) {
     if respond(stream, status, extra, false).await {
         let _ = timeout(WRITE_TIMEOUT, stream.shutdown()).await;
     }
 }
 
-async fn serve_connection(mut stream: TcpStream, peer: SocketAddr, shared: &Shared) {
+/// One accepted socket: TLS if it starts with a handshake record and TLS is on, else plain.
+async fn serve_socket(stream: TcpStream, peer: SocketAddr, shared: &Shared, accepted: Instant) {
     let stats = shared.sink.stats();
     let _guard = stats.open_connection();
+    let deadline = accepted + shared.limits.header_timeout;
+    let Some(acceptor) = &shared.tls else {
+        serve_connection(stream, peer, shared, deadline).await;
+        return;
+    };
+    let mut first = [0u8; 1];
+    match timeout_at(deadline, stream.peek(&mut first)).await {
+        Err(_) => {
+            stats.count_timeout();
+            tracing::debug!("nothing received in time, closing");
+            return;
+        }
+        Ok(Ok(0) | Err(_)) => return,
+        Ok(Ok(_)) => {}
+    }
+    if first[0] != TLS_HANDSHAKE {
+        serve_connection(stream, peer, shared, deadline).await;
+        return;
+    }
+    match timeout_at(deadline, acceptor.accept(stream)).await {
+        Ok(Ok(tls)) => serve_connection(tls, peer, shared, deadline).await,
+        Ok(Err(e)) => {
+            // Typically a browser that has not accepted the self-signed certificate yet.
+            stats.count_bad_request();
+            tracing::debug!("TLS handshake failed: {e}");
+        }
+        Err(_) => {
+            stats.count_timeout();
+            tracing::debug!("TLS handshake not complete in time, closing");
+        }
+    }
+}
+
+async fn serve_connection<S: AsyncRead + AsyncWrite + Unpin>(
+    mut stream: S,
+    peer: SocketAddr,
+    shared: &Shared,
+    first_deadline: Instant,
+) {
+    let stats = shared.sink.stats();
     let limits = &shared.limits;
     let mut conn = Conn {
         bucket: TokenBucket::new(limits.rate_per_s, limits.rate_burst, Instant::now()),
         buf: Vec::with_capacity(READ_CHUNK),
         http_id: SourceId::new(&format!("http:{}", peer.ip())),
     };
-    let mut first = true;
+    let mut first = Some(first_deadline);
     loop {
         let head = match read_head(&mut stream, &mut conn.buf, limits, first).await {
             Ok(h) => h,
@@ -385,10 +518,10 @@ async fn serve_connection(mut stream: TcpStream, peer: SocketAddr, shared: &Shar
                 return;
             }
         };
-        first = false;
+        first = None;
         tracing::debug!(method = %head.method, path = %head.path, "request");
         let route = head.path.as_str();
-        if route != WS_PATH && route != PUSH_PATH {
+        if route != WS_PATH && route != PUSH_PATH && route != PAGE_PATH {
             stats.count_bad_request();
             respond_close(&mut stream, "404 Not Found", "").await;
             return;
@@ -399,13 +532,20 @@ async fn serve_connection(mut stream: TcpStream, peer: SocketAddr, shared: &Shar
         if !authorized {
             stats.count_rejected_auth();
             tracing::debug!("missing or wrong access token");
-            respond_close(
+            respond_close_with(
                 &mut stream,
                 "401 Unauthorized",
-                "WWW-Authenticate: Bearer\r\n",
+                "WWW-Authenticate: Bearer\r\nContent-Type: text/plain; charset=utf-8\r\n",
+                UNAUTHORIZED_TEXT.as_bytes(),
             )
             .await;
             return;
+        }
+        if route == PAGE_PATH {
+            if !serve_page(&mut stream, &head).await {
+                return;
+            }
+            continue;
         }
         if route == WS_PATH {
             upgrade_to_ws(stream, &head, conn, peer, shared).await;
@@ -425,8 +565,8 @@ struct Conn {
     http_id: SourceId,
 }
 
-async fn upgrade_to_ws(
-    mut stream: TcpStream,
+async fn upgrade_to_ws<S: AsyncRead + AsyncWrite + Unpin>(
+    mut stream: S,
     head: &Head,
     mut conn: Conn,
     peer: SocketAddr,
@@ -456,8 +596,8 @@ async fn upgrade_to_ws(
 }
 
 /// `POST /push`; returns whether the connection stays open for another request.
-async fn handle_push(
-    stream: &mut TcpStream,
+async fn handle_push<S: AsyncRead + AsyncWrite + Unpin>(
+    stream: &mut S,
     head: &Head,
     conn: &mut Conn,
     shared: &Shared,
@@ -541,8 +681,8 @@ enum BodyError {
 
 /// Takes `len` body bytes: first what is already buffered, then from the socket.
 /// Bytes beyond the body stay in `buf` (the next pipelined request).
-async fn read_body(
-    stream: &mut TcpStream,
+async fn read_body<S: AsyncRead + Unpin>(
+    stream: &mut S,
     buf: &mut Vec<u8>,
     len: usize,
     body_timeout: Duration,
@@ -561,8 +701,8 @@ async fn read_body(
     Ok(body)
 }
 
-async fn serve_ws(
-    stream: TcpStream,
+async fn serve_ws<S: AsyncRead + AsyncWrite + Unpin>(
+    stream: S,
     leftover: Vec<u8>,
     peer: SocketAddr,
     shared: &Shared,
@@ -618,7 +758,11 @@ async fn serve_ws(
     }
 }
 
-async fn close_ws(ws: &mut WebSocketStream<TcpStream>, code: CloseCode, reason: &'static str) {
+async fn close_ws<S: AsyncRead + AsyncWrite + Unpin>(
+    ws: &mut WebSocketStream<S>,
+    code: CloseCode,
+    reason: &'static str,
+) {
     let frame = CloseFrame {
         code,
         reason: reason.into(),
@@ -626,14 +770,44 @@ async fn close_ws(ws: &mut WebSocketStream<TcpStream>, code: CloseCode, reason: 
     let _ = timeout(WRITE_TIMEOUT, ws.send(Message::Close(Some(frame)))).await;
 }
 
-/// The URLs a user types into the phone: for each address, `http://…/push?token=…`
+/// The URLs a user types into the phone app: for each address, `http://…/push?token=…`
 /// (Sensor Logger HTTP push) then `ws://…/ws?token=…` (WebSocket push apps).
-///
-/// For a wildcard bind the primary LAN address is found with a route lookup (a UDP socket
-/// "connected" to a documentation address sends no packet; its local address is the
-/// interface the OS would use); if that fails, `127.0.0.1` (usable with `adb reverse`).
 #[must_use]
 pub fn phone_urls(bind: SocketAddr, token: &AccessToken) -> Vec<String> {
+    let t = token.expose();
+    phone_hosts(bind)
+        .into_iter()
+        .flat_map(|ip| {
+            let a = SocketAddr::new(ip, bind.port());
+            [
+                format!("http://{a}{PUSH_PATH}?token={t}"),
+                format!("ws://{a}{WS_PATH}?token={t}"),
+            ]
+        })
+        .collect()
+}
+
+/// The page URLs, one per address: `https://…/?token=…` (a browser needs HTTPS for location).
+#[must_use]
+pub fn page_urls(bind: SocketAddr, token: &AccessToken) -> Vec<String> {
+    let t = token.expose();
+    phone_hosts(bind)
+        .into_iter()
+        .map(|ip| {
+            format!(
+                "https://{}{PAGE_PATH}?token={t}",
+                SocketAddr::new(ip, bind.port())
+            )
+        })
+        .collect()
+}
+
+/// The addresses a phone reaches the laptop at: the bind address, or for a wildcard bind the
+/// primary LAN address, found with a route lookup (a UDP socket "connected" to a
+/// documentation address sends no packet; its local address is the interface the OS would
+/// use); if that fails, `127.0.0.1` (usable with `adb reverse`).
+#[must_use]
+pub fn phone_hosts(bind: SocketAddr) -> Vec<IpAddr> {
     let mut hosts = Vec::new();
     if bind.ip().is_unspecified() {
         hosts.extend(route_probe(IpAddr::V4(Ipv4Addr::new(192, 0, 2, 1))));
@@ -648,17 +822,7 @@ pub fn phone_urls(bind: SocketAddr, token: &AccessToken) -> Vec<String> {
     } else {
         hosts.push(bind.ip());
     }
-    let t = token.expose();
     hosts
-        .into_iter()
-        .flat_map(|ip| {
-            let a = SocketAddr::new(ip, bind.port());
-            [
-                format!("http://{a}{PUSH_PATH}?token={t}"),
-                format!("ws://{a}{WS_PATH}?token={t}"),
-            ]
-        })
-        .collect()
 }
 
 fn route_probe(target: IpAddr) -> Option<IpAddr> {
