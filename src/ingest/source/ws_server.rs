@@ -309,6 +309,25 @@ fn parse_head(buf: &[u8], max_headers: usize) -> Result<Option<Head>, HeadError>
     Ok(Some(head))
 }
 
+/// What the hand-written head parser made of `buf`, for the fuzz target
+/// (`fuzz/fuzz_targets/http_head.rs`): `Some((head length, path, tokens presented,
+/// upgrade problem))` for a complete head, `None` for an incomplete or refused one.
+#[doc(hidden)]
+#[must_use]
+pub fn fuzz_request_head(
+    buf: &[u8],
+    max_headers: usize,
+) -> Option<(usize, String, usize, Option<&'static str>)> {
+    let head = parse_head(buf, max_headers).ok().flatten()?;
+    let tokens = presented_tokens(head.query.as_deref(), head.authorization.as_deref()).len();
+    Some((
+        head.len,
+        head.path.clone(),
+        tokens,
+        ws_upgrade_problem(&head),
+    ))
+}
+
 /// Reads at most up to `max_total` buffered bytes; returns the bytes read (0 = EOF).
 async fn read_more<S: AsyncRead + Unpin>(
     stream: &mut S,
