@@ -60,7 +60,7 @@ pub enum Command {
     },
     /// Replay a recording, a raw NMEA log, JSON lines, a Sensor Logger CSV or a drive log CSV.
     Replay(ReplayArgs),
-    /// Listen for a phone pushing NMEA or JSON (WebSocket /ws, HTTP POST /push).
+    /// Listen for a phone: its browser (the page at /, HTTPS) or an app pushing NMEA or JSON (WebSocket /ws, HTTP POST /push).
     Listen(ListenArgs),
     /// Connect to a phone or server: ws://phone:8080/gps, tcp://host:port, gpsd://host, udp://0.0.0.0:10110.
     Connect(ConnectArgs),

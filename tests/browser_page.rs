@@ -436,6 +436,11 @@ async fn drive(transport: Transport) {
     // anchors and the speed filter (SMA 2) ramps up over the second, so up to two steps are
     // not driven; pacing jitter moves the rest by a few percent.
     let sim_m = live.source.distance_km * 1000.0;
+    eprintln!(
+        "{transport:?}: {} fixes, path {path_m:.3} m, simulated {sim_m:.1} m, {} frames",
+        fixes.len(),
+        live.source.frames
+    );
     assert!(
         (want_m - 2.5 * STEP_M..=want_m * 1.1).contains(&sim_m),
         "simulated {sim_m} m for a {want_m} m path"

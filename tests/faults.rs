@@ -294,6 +294,8 @@ fn spawn_listen(dir: &Path, shell_prefix: Option<&str>, read_stdout: bool) -> Bi
         "127.0.0.1:0",
         "--token",
         TOKEN,
+        // Nothing written to the user's data folder by a test.
+        "--no-tls",
         "--recordings-dir",
         dir.to_str().unwrap(),
         "--record",
