@@ -51,18 +51,17 @@ fn position(i: usize) -> (f64, f64) {
 
 /// The browser, or `None` (with the reason printed) when the test cannot run here.
 fn chromium() -> Option<PathBuf> {
-    let candidates = std::env::var_os("EVSHADOW_CHROMIUM")
-        .map(|p| vec![PathBuf::from(p)])
-        .unwrap_or_else(|| {
-            ["chromium", "chromium-browser", "google-chrome"]
-                .iter()
-                .flat_map(|name| {
-                    std::env::split_paths(&std::env::var_os("PATH").unwrap_or_default())
-                        .map(move |d| d.join(name))
-                        .collect::<Vec<_>>()
-                })
-                .collect()
-        });
+    let candidates: Vec<PathBuf> = match std::env::var_os("EVSHADOW_CHROMIUM") {
+        Some(p) => vec![PathBuf::from(p)],
+        None => ["chromium", "chromium-browser", "google-chrome"]
+            .iter()
+            .flat_map(|name| {
+                std::env::split_paths(&std::env::var_os("PATH").unwrap_or_default())
+                    .map(move |d| d.join(name))
+                    .collect::<Vec<_>>()
+            })
+            .collect(),
+    };
     if let Some(p) = candidates.into_iter().find(|p| p.is_file()) {
         return Some(p);
     }
