@@ -37,7 +37,16 @@ pub async fn listen_with(
     wait: Duration,
     customize: impl FnOnce(&mut LiveOptions),
 ) -> Listening {
-    listen_full(sim, record, token, json_out, wait, TlsSetting::Off, customize).await
+    listen_full(
+        sim,
+        record,
+        token,
+        json_out,
+        wait,
+        TlsSetting::Off,
+        customize,
+    )
+    .await
 }
 
 /// [`listen`] with a TLS setting (the phone page over HTTPS).

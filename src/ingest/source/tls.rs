@@ -82,14 +82,15 @@ struct Meta {
 /// `$XDG_DATA_HOME/evshadow/tls`, else `~/.local/share/evshadow/tls` (`%APPDATA%` on Windows).
 #[must_use]
 pub fn default_tls_dir() -> Option<PathBuf> {
-    let non_empty = |k: &str| {
+    // Absolute paths only, as the XDG Base Directory specification requires.
+    let absolute = |k: &str| {
         std::env::var_os(k)
-            .filter(|v| !v.is_empty())
             .map(PathBuf::from)
+            .filter(|p| p.is_absolute())
     };
-    let base = non_empty("XDG_DATA_HOME")
-        .or_else(|| non_empty("HOME").map(|h| h.join(".local").join("share")))
-        .or_else(|| non_empty("APPDATA"))?;
+    let base = absolute("XDG_DATA_HOME")
+        .or_else(|| absolute("HOME").map(|h| h.join(".local").join("share")))
+        .or_else(|| absolute("APPDATA"))?;
     Some(base.join("evshadow").join("tls"))
 }
 
