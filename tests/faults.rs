@@ -23,6 +23,7 @@ use evshadow::ingest::decode::Decoders;
 use evshadow::ingest::frame::{FrameKind, RawFrame, SourceId};
 use evshadow::sim::engine::{Engine, RunSummary};
 use evshadow::sim::kinematics::DEFAULT_MAX_GAP_S;
+use evshadow::sim::time::Timestamp;
 use futures_util::{SinkExt, StreamExt};
 use tokio::net::TcpStream;
 use tokio_tungstenite::tungstenite::Message;
@@ -166,6 +167,13 @@ fn pipeline_summary(parts: &[(&str, &[Epoch])]) -> RunSummary {
                 payload: epoch_text(e).into_bytes(),
             });
         }
+        // The connection closes: its last epoch is emitted then.
+        p.push(&RawFrame {
+            t_recv: ep.last().map_or(Timestamp::ZERO, |e| e.time),
+            source: source.clone(),
+            kind: FrameKind::Closed,
+            payload: Vec::new(),
+        });
     }
     p.finish();
     p.summary()
@@ -377,9 +385,10 @@ fn recorded_payloads(path: &Path) -> Vec<String> {
     assert!(header.contains("\"evshadow-rec\""), "{header}");
     lines
         .filter(|l| l.ends_with('\n'))
-        .map(|l| {
+        .filter_map(|l| {
             let v: serde_json::Value = serde_json::from_str(l).expect("frame line");
-            v["payload"].as_str().expect("text payload").to_owned()
+            // A connection's end is recorded too (kind `closed`); it carries no data.
+            (v["kind"] != "closed").then(|| v["payload"].as_str().expect("text payload").to_owned())
         })
         .collect()
 }

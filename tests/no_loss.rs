@@ -225,9 +225,9 @@ fn recorded_payloads(path: &Path) -> Vec<String> {
     let text = std::fs::read_to_string(path).expect("recording");
     text.lines()
         .skip(1)
-        .map(|l| {
+        .filter_map(|l| {
             let v: serde_json::Value = serde_json::from_str(l).expect("frame line");
-            v["payload"].as_str().expect("text payload").to_owned()
+            (v["kind"] != "closed").then(|| v["payload"].as_str().expect("text payload").to_owned())
         })
         .collect()
 }
@@ -315,4 +315,61 @@ async fn slowly_rendering_dashboard_loses_no_frame_at_100_per_second() {
     };
     let (summary, file) = run(&consumer, 100, false, "slowui100").await;
     check_nothing_lost(&summary, &file);
+}
+
+/// Ten reconnects (a phone on a flaky hotspot): every epoch of every connection is a fix in the
+/// summary, none rejected as time going backwards; the recording replays to the same run.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn no_fix_lost_across_ten_reconnects() {
+    let dir = temp_dir("reconnects");
+    let record = RecordArgs {
+        no_record: false,
+        record: Some("drive.jsonl".into()),
+        recordings_dir: dir.clone(),
+    };
+    let common::live::Listening { addr, cancel, task } =
+        common::live::listen(sim(), record, TOKEN, Box::new(std::io::sink()), WAIT).await;
+    let messages = drive();
+    let connections = 11; // the first and ten reconnects
+    let per = 40;
+    for c in 0..connections {
+        let tcp = TcpStream::connect(addr).await.unwrap();
+        let url = format!("ws://{addr}/ws?token={TOKEN}");
+        let (mut ws, _) = client_async(url.as_str(), tcp).await.expect("ws");
+        for m in &messages[c * per..(c + 1) * per] {
+            ws.send(Message::text(m.clone())).await.expect("send");
+        }
+        ws.close(None).await.expect("close");
+        tokio::time::timeout(WAIT, async { while ws.next().await.is_some() {} })
+            .await
+            .expect("close reply");
+    }
+    cancel.cancel();
+    let summary = tokio::time::timeout(WAIT, task)
+        .await
+        .expect("the run ends")
+        .expect("no panic")
+        .expect("run ok");
+    let n = (connections * per) as u64;
+    assert_eq!(summary.source.frames, n);
+    // One fix per epoch (RMC + GGA in one message), the last of each connection included.
+    assert_eq!(summary.source.fixes, n, "{:?}", summary.source);
+    assert_eq!(summary.source.rejected, 0, "{:?}", summary.source);
+    let file = dir.join("drive.jsonl");
+    assert_eq!(recorded_payloads(&file), messages[..n as usize]);
+    let s = sim();
+    let (replayed, _) = replay_file(
+        &file,
+        &s.engine_config().unwrap(),
+        s.setups().unwrap(),
+        Decoders::new(),
+        HeadlessSinks::default(),
+    )
+    .expect("replay");
+    assert_eq!(replayed.source, summary.source);
+    assert_eq!(
+        serde_json::to_value(&replayed.vehicles).unwrap(),
+        serde_json::to_value(&summary.vehicles).unwrap()
+    );
+    std::fs::remove_dir_all(&dir).ok();
 }

@@ -1,7 +1,7 @@
 //! The synchronous pipeline every mode shares: raw frames → decoders → engine.
 
 use crate::ingest::decode::Decoders;
-use crate::ingest::frame::RawFrame;
+use crate::ingest::frame::{FrameKind, RawFrame};
 use crate::sim::engine::{Engine, EngineCommand, Input, RunSummary};
 use crate::sim::sample::Sample;
 use crate::sim::snapshot::Snapshot;
@@ -32,6 +32,12 @@ impl Pipeline {
 
     /// Decodes one frame and feeds its samples to the engine. Never fails: bad input is counted.
     pub fn push(&mut self, frame: &RawFrame) {
+        if frame.kind == FrameKind::Closed {
+            // Not data: the decoders emit what they hold of that connection.
+            self.decoders.push(frame, &mut self.samples);
+            self.feed();
+            return;
+        }
         self.frames += 1;
         self.decoders.push(frame, &mut self.samples);
         self.feed();
@@ -86,7 +92,9 @@ impl Pipeline {
             .sources
             .iter()
             .find_map(|s| s.format)
+            .or(stats.released_format)
             .map(|f| f.name().to_owned());
+        h.sources_evicted = stats.sources_evicted;
         if let Some(e) = &stats.last_error {
             h.last_warning = Some(e.clone());
         }

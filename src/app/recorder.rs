@@ -20,7 +20,7 @@ use std::time::{Duration, Instant};
 use tokio::sync::mpsc;
 use tokio_util::sync::CancellationToken;
 
-use crate::ingest::frame::RawFrame;
+use crate::ingest::frame::{FrameKind, RawFrame};
 use crate::ingest::record::{RecordWriter, create_recording};
 use crate::ingest::source::{Clock, SystemClock};
 
@@ -157,7 +157,8 @@ fn record_until_closed(
                     lock(status).lost += 1;
                     writer = None;
                     failed = true;
-                } else {
+                } else if frame.kind != FrameKind::Closed {
+                    // A connection's end is written (replay needs it) but is not a frame.
                     lock(status).frames += 1;
                 }
             } else if failed {

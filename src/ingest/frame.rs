@@ -43,6 +43,10 @@ pub enum FrameKind {
     WsBinary,
     /// One HTTP request body (Sensor Logger push).
     HttpBody,
+    /// Not data: the connection this source id names has closed (empty payload). Decoders emit
+    /// what they still assemble for it (an NMEA epoch waits for the next one) and release the
+    /// source's state. Recorded like a frame, so a replay ends the connection at the same point.
+    Closed,
 }
 
 #[derive(Clone, Debug, PartialEq)]

@@ -7,7 +7,9 @@
 //! ```
 //!
 //! - `t_recv`: µs since the Unix epoch (arrival time); `source`: [`SourceId`]; `kind`: one of
-//!   `line`, `datagram`, `ws_text`, `ws_binary`, `http_body`.
+//!   `line`, `datagram`, `ws_text`, `ws_binary`, `http_body`, or `closed` (no data: the
+//!   connection of that source ended; its payload is empty). Readers before `closed` existed
+//!   report such a line as a bad line.
 //! - `payload`: the bytes when they are valid UTF-8 (JSON escapes keep CR, LF and NUL exact);
 //!   otherwise `payload_b64` (standard base64 with padding). Either way the bytes come back
 //!   exactly as received.

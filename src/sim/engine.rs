@@ -105,6 +105,8 @@ pub struct SourceSummary {
     pub distance_km: f64,
     pub duration_s: f64,
     pub gaps: u64,
+    /// Sources whose decoder state was dropped, idle or over the cap (spoofed UDP senders).
+    pub sources_evicted: u64,
     /// Mean of the logged ambient temperatures (°C); absent when the data has none.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ambient_temp_c: Option<f64>,
@@ -500,6 +502,7 @@ impl Engine {
                 distance_km: self.motion.distance_m / 1000.0,
                 duration_s: self.motion.elapsed_s,
                 gaps: self.health.gaps,
+                sources_evicted: self.health.sources_evicted,
                 ambient_temp_c: (self.ambient.1 > 0)
                     .then(|| self.ambient.0 / self.ambient.1 as f64),
                 hvac: self.hvac_logged.then(|| {

@@ -48,6 +48,9 @@ pub struct SourceHealth {
     /// runtime).
     #[serde(default)]
     pub snapshot_lines_dropped: u64,
+    /// Sources whose decoder state was dropped, idle or over the cap (spoofed UDP senders).
+    #[serde(default)]
+    pub sources_evicted: u64,
     /// Data time of the last accepted fix.
     pub last_fix: Option<Timestamp>,
     /// Data gaps not integrated as driving.

@@ -32,7 +32,7 @@ use std::fmt::{self, Write as _};
 
 pub use stats::{Counters, DecodeStats, Format, IgnoreReason, RejectReason, SourceStats};
 
-use crate::ingest::frame::{RawFrame, SourceId};
+use crate::ingest::frame::{FrameKind, RawFrame, SourceId};
 use crate::sim::sample::Sample;
 use crate::sim::time::Timestamp;
 
@@ -40,6 +40,14 @@ use crate::sim::time::Timestamp;
 /// (Sensor Logger repeats fixes 1–2 ms apart, FORMATS.md §9; gpsd sends several TPV per
 /// epoch). No GNSS or barometer a phone carries samples faster than 200 Hz.
 pub const DUPLICATE_WINDOW_US: i64 = 5_000;
+
+/// A source silent for this long (arrival time) loses its state, as an idle WebSocket is
+/// closed after 120 s (`ListenLimits::ws_idle_timeout`).
+pub const SOURCE_IDLE_US: i64 = 120_000_000;
+/// At most this many sources keep state; a new one beyond evicts the longest silent. Far more
+/// than one drive has (a phone, a reconnect or two), few enough that a flood of spoofed UDP
+/// sender addresses stays small (`docs/threat-model.md`).
+pub const MAX_SOURCES: usize = 256;
 
 /// Choices that trade strictness for data. The default is strict.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
@@ -60,6 +68,17 @@ pub struct Decoders {
     index: HashMap<SourceId, usize>,
     /// Index of the source of the previous frame: most frames come from the same source.
     last: Option<usize>,
+    /// Arrival time (µs) of each source's last frame, by index.
+    last_seen: Vec<i64>,
+    /// Next arrival time at which idle sources are looked for (once a second).
+    next_sweep_us: i64,
+}
+
+/// Why a source's state goes.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+enum Release {
+    Closed,
+    Evicted,
 }
 
 #[derive(Debug, Default)]
@@ -204,14 +223,27 @@ impl Decoders {
     /// Decodes one frame, appending samples to `out` in time order; never panics; errors are
     /// counted. An NMEA epoch is emitted when the next epoch starts (or on [`Self::flush`]),
     /// so a fix appears one frame late.
+    ///
+    /// A [`FrameKind::Closed`] frame emits what its source still assembles and releases the
+    /// source. Sources idle for [`SOURCE_IDLE_US`] are released too (their last epoch emitted),
+    /// and beyond [`MAX_SOURCES`] the longest silent one is; both are counted as evicted.
     pub fn push(&mut self, frame: &RawFrame, out: &mut Vec<Sample>) {
-        let i = self.source_index(&frame.source);
+        if frame.kind == FrameKind::Closed {
+            if let Some(&i) = self.index.get(&frame.source) {
+                self.release(i, Release::Closed, out);
+            }
+            return;
+        }
+        self.expire_idle(frame.t_recv.micros(), out);
+        let i = self.source_index(&frame.source, out);
+        self.last_seen[i] = frame.t_recv.micros();
         let start = out.len();
         {
             let DecodeStats {
                 total,
                 sources,
                 last_error,
+                ..
             } = &mut self.stats;
             let src = &mut sources[i];
             src.counters.frames += 1;
@@ -237,7 +269,7 @@ impl Decoders {
         }
     }
 
-    fn source_index(&mut self, id: &SourceId) -> usize {
+    fn source_index(&mut self, id: &SourceId, out: &mut Vec<Sample>) -> usize {
         if let Some(i) = self.last
             && std::sync::Arc::ptr_eq(&self.stats.sources[i].source.0, &id.0)
         {
@@ -246,14 +278,66 @@ impl Decoders {
         let i = if let Some(&i) = self.index.get(id) {
             i
         } else {
+            if self.states.len() >= MAX_SOURCES {
+                let oldest = (0..self.last_seen.len()).min_by_key(|&j| self.last_seen[j]);
+                if let Some(j) = oldest {
+                    self.release(j, Release::Evicted, out);
+                }
+            }
             let i = self.states.len();
             self.states.push(SourceState::default());
             self.stats.sources.push(SourceStats::new(id.clone()));
+            self.last_seen.push(i64::MIN);
             self.index.insert(id.clone(), i);
             i
         };
         self.last = Some(i);
         i
+    }
+
+    /// Releases every source silent for longer than [`SOURCE_IDLE_US`] at arrival time `now_us`
+    /// (looked at once a second of arrival time).
+    fn expire_idle(&mut self, now_us: i64, out: &mut Vec<Sample>) {
+        if now_us < self.next_sweep_us {
+            return;
+        }
+        self.next_sweep_us = now_us.saturating_add(1_000_000);
+        let mut i = 0;
+        while i < self.states.len() {
+            if now_us.saturating_sub(self.last_seen[i]) > SOURCE_IDLE_US {
+                self.release(i, Release::Evicted, out);
+            } else {
+                i += 1;
+            }
+        }
+    }
+
+    /// Emits what source `i` still assembles, then forgets it (its counts stay in the totals).
+    fn release(&mut self, i: usize, why: Release, out: &mut Vec<Sample>) {
+        let start = out.len();
+        self.states[i].nmea.flush(out);
+        self.finish(i, start, out);
+        self.states.swap_remove(i);
+        self.last_seen.swap_remove(i);
+        let gone = self.stats.sources.swap_remove(i);
+        self.index.remove(&gone.source);
+        if let Some(moved) = self.stats.sources.get(i) {
+            self.index.insert(moved.source.clone(), i);
+        }
+        self.last = None;
+        if gone.format.is_some() {
+            self.stats.released_format = gone.format;
+        }
+        match why {
+            Release::Closed => self.stats.sources_released += 1,
+            Release::Evicted => {
+                self.stats.sources_evicted += 1;
+                let n = self.stats.sources_evicted;
+                if n.is_power_of_two() {
+                    tracing::debug!(source = %gone.source, evicted = n, "source state dropped");
+                }
+            }
+        }
     }
 
     /// Sorts what one frame produced, drops duplicates and counts the rest.

@@ -316,10 +316,18 @@ impl SourceStats {
 pub struct DecodeStats {
     /// Sum over all sources.
     pub total: Counters,
-    /// One entry per source, in order of first appearance.
+    /// One entry per source that has state now. A source whose connection closed, or that was
+    /// idle too long or evicted at the cap, leaves the list (its counts stay in `total`).
     pub sources: Vec<SourceStats>,
     /// Last reject on any source, prefixed with the source.
     pub last_error: Option<String>,
+    /// Sources released because their connection closed.
+    pub sources_released: u64,
+    /// Sources whose state was dropped because they were idle for
+    /// [`super::SOURCE_IDLE_US`] or because [`super::MAX_SOURCES`] others were newer.
+    pub sources_evicted: u64,
+    /// Format of the last source released (what the stream was once its connection closed).
+    pub released_format: Option<Format>,
 }
 
 impl DecodeStats {

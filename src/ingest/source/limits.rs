@@ -72,6 +72,32 @@ pub struct ClientLimits {
     pub max_ws_message_bytes: usize,
     /// TCP: longest line kept; longer lines are dropped and counted.
     pub max_line_bytes: usize,
+    /// `udp://`: senders bounded like connections.
+    pub udp: UdpLimits,
+}
+
+/// UDP has no connections: each sender address is bounded as a `listen` connection is.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UdpLimits {
+    /// Senders tracked at once; a new one beyond them is refused (counted) until one is idle.
+    pub max_senders: usize,
+    /// A sender silent this long is forgotten (as an idle WebSocket is closed).
+    pub sender_idle: Duration,
+    /// Datagrams per sender: sustained rate and burst (as messages per connection).
+    pub rate_per_s: u32,
+    pub rate_burst: u32,
+}
+
+impl Default for UdpLimits {
+    fn default() -> Self {
+        let listen = ListenLimits::default();
+        UdpLimits {
+            max_senders: listen.max_connections,
+            sender_idle: listen.ws_idle_timeout,
+            rate_per_s: listen.rate_per_s,
+            rate_burst: listen.rate_burst,
+        }
+    }
 }
 
 impl Default for ClientLimits {
@@ -82,6 +108,7 @@ impl Default for ClientLimits {
             idle_timeout: Duration::from_secs(60),
             max_ws_message_bytes: 256 * 1024,
             max_line_bytes: 16 * 1024,
+            udp: UdpLimits::default(),
         }
     }
 }

@@ -34,7 +34,9 @@ use tokio::sync::mpsc::error::TrySendError;
 use crate::ingest::frame::{FrameKind, RawFrame, SourceId};
 use crate::sim::time::Timestamp;
 
-pub use limits::{Backoff, ClientLimits, DEFAULT_LISTEN_ADDR, ListenLimits, TokenBucket};
+pub use limits::{
+    Backoff, ClientLimits, DEFAULT_LISTEN_ADDR, ListenLimits, TokenBucket, UdpLimits,
+};
 pub use token::AccessToken;
 pub use ws_server::{ListenServer, page_urls, phone_hosts, phone_urls, qr_code_text};
 
@@ -275,6 +277,32 @@ impl FrameSink {
     }
 }
 
+impl FrameSink {
+    /// Tells the pipeline that the connection behind `source` has closed
+    /// ([`FrameKind::Closed`]). A marker, not data: it is not counted as a frame. If the queue
+    /// is full it is lost; the source's state then expires by its idle timeout.
+    pub fn push_closed(&self, source: &SourceId) {
+        let _ = self.tx.try_send(RawFrame {
+            t_recv: self.clock.now(),
+            source: source.clone(),
+            kind: FrameKind::Closed,
+            payload: Vec::new(),
+        });
+    }
+}
+
+/// Sends [`FrameKind::Closed`] for `id` when dropped, whichever way a connection ends.
+pub(crate) struct ClosedOnDrop<'a> {
+    pub(crate) sink: &'a FrameSink,
+    pub(crate) id: SourceId,
+}
+
+impl Drop for ClosedOnDrop<'_> {
+    fn drop(&mut self) {
+        self.sink.push_closed(&self.id);
+    }
+}
+
 /// Setup errors of a source (runtime network errors are counted, not returned).
 #[derive(Debug, thiserror::Error)]
 pub enum SourceError {
@@ -507,7 +535,10 @@ pub async fn run_source(
             tcp::run_tcp_client(target, id, limits, sink, cancel).await;
         }
         SourceSpec::Udp { bind } => {
-            udp::UdpSource::bind(bind).await?.run(sink, cancel).await;
+            udp::UdpSource::bind(bind)
+                .await?
+                .run_with(limits.udp, sink, cancel)
+                .await;
         }
     }
     Ok(())
@@ -550,6 +581,8 @@ pub(crate) async fn reconnect_forever<C, E, Fc, Fs>(
                 tracing::info!(source = %source_id, "connected");
                 let end = serve(conn).await;
                 drop(guard);
+                // The decoders emit what they still hold of this connection now, not at the end.
+                sink.push_closed(source_id);
                 backoff.connection_lasted(up_since.elapsed());
                 match end {
                     End::Cancelled => return,

@@ -729,6 +729,11 @@ async fn serve_ws<S: AsyncRead + AsyncWrite + Unpin>(
 ) {
     let stats = shared.sink.stats();
     let id = SourceId::new(&format!("ws:{peer}"));
+    // One source per connection: its end releases the decoders' state (and its last epoch).
+    let _closed = super::ClosedOnDrop {
+        sink: &shared.sink,
+        id: id.clone(),
+    };
     let mut ws = WebSocketStream::from_partially_read(
         stream,
         leftover,
