@@ -7,8 +7,9 @@ use std::sync::Arc;
 use super::charger::{self, ChargerSpec};
 use super::kinematics::{Kinematics, KinematicsConfig, KinematicsOutput, RejectReason};
 use super::motion::MotionInput;
+use super::resync::{ClockGuard, Resync};
 use super::run::{HvacMode, RunConfig, VehicleCommand, VehicleRun, VehicleSummary};
-use super::sample::{ClimateSample, Sample};
+use super::sample::{ClimateSample, GpsFix, Sample};
 use super::snapshot::{Event, MotionView, Snapshot, SourceHealth, VehicleSnapshot};
 use super::time::Timestamp;
 use super::vehicle::charging::Supply;
@@ -107,6 +108,8 @@ pub struct SourceSummary {
     pub gaps: u64,
     /// Sources whose decoder state was dropped, idle or over the cap (spoofed UDP senders).
     pub sources_evicted: u64,
+    /// Fixes far from the clock that no later fixes confirmed (a wrong date), not used.
+    pub clock_outliers: u64,
     /// Mean of the logged ambient temperatures (°C); absent when the data has none.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ambient_temp_c: Option<f64>,
@@ -188,6 +191,10 @@ impl Decimated {
 
 pub struct Engine {
     kinematics: Kinematics,
+    /// Holds fixes far from the clock until others confirm them (a wrong date).
+    clock: ClockGuard,
+    /// Fixes the clock guard released (reused buffer).
+    released: Vec<GpsFix>,
     runs: Vec<VehicleRun>,
     chargers: Vec<ChargerSpec>,
     history: HistoryConfig,
@@ -229,6 +236,8 @@ impl Engine {
             } else {
                 30.0
             },
+            clock: ClockGuard::default(),
+            released: Vec::new(),
             health: SourceHealth::default(),
             motion: MotionView::default(),
             place: None,
@@ -288,6 +297,27 @@ impl Engine {
     }
 
     fn on_sample(&mut self, s: &Sample) {
+        let Sample::Fix(fix) = s else {
+            self.on_usable_sample(s);
+            return;
+        };
+        let mut released = std::mem::take(&mut self.released);
+        if self.clock.push(fix, &mut released) == Resync::Behind {
+            // The clock so far came from an outlier (the first fix): restart from the real one.
+            self.kinematics.reset();
+            self.first_time = None;
+            self.last_time = None;
+            self.last_data = None;
+            self.health.last_fix = None;
+        }
+        for f in released.drain(..) {
+            self.on_usable_sample(&Sample::Fix(f));
+        }
+        self.released = released;
+        self.health.clock_outliers = self.clock.outliers();
+    }
+
+    fn on_usable_sample(&mut self, s: &Sample) {
         let t = s.time();
         match s {
             Sample::Fix(f) => {
@@ -503,6 +533,7 @@ impl Engine {
                 duration_s: self.motion.elapsed_s,
                 gaps: self.health.gaps,
                 sources_evicted: self.health.sources_evicted,
+                clock_outliers: self.health.clock_outliers,
                 ambient_temp_c: (self.ambient.1 > 0)
                     .then(|| self.ambient.0 / self.ambient.1 as f64),
                 hvac: self.hvac_logged.then(|| {

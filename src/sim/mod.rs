@@ -11,6 +11,7 @@ pub mod filter;
 pub mod kinematics;
 pub mod motion;
 pub mod range;
+pub mod resync;
 pub mod run;
 pub mod sample;
 pub mod snapshot;

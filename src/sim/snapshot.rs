@@ -51,6 +51,9 @@ pub struct SourceHealth {
     /// Sources whose decoder state was dropped, idle or over the cap (spoofed UDP senders).
     #[serde(default)]
     pub sources_evicted: u64,
+    /// Fixes far from the clock that no later fixes confirmed (a wrong date), not used.
+    #[serde(default)]
+    pub clock_outliers: u64,
     /// Data time of the last accepted fix.
     pub last_fix: Option<Timestamp>,
     /// Data gaps not integrated as driving.
