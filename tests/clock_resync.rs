@@ -53,7 +53,13 @@ fn one_fix_with_a_wrong_date_does_not_move_the_clock() {
     assert_eq!(s.source.clock_outliers, 1, "{:?}", s.source);
     // Every real fix is used: none rejected as time going backwards.
     assert_eq!(s.source.fixes, clean.source.fixes);
-    assert_eq!(s.source.rejected, clean.source.rejected, "{:?}", s.source);
+    // The outlier is the one rejected fix (counted in the totals too).
+    assert_eq!(
+        s.source.rejected,
+        clean.source.rejected + 1,
+        "{:?}",
+        s.source
+    );
     assert_eq!(s.source.gaps, 0);
     // ECE-15 is 195 s and 1.018 km (recordings/cycles/README.md), as without the outlier.
     assert_eq!(s.source.duration_s, clean.source.duration_s);

@@ -314,7 +314,17 @@ impl Engine {
             self.on_usable_sample(&Sample::Fix(f));
         }
         self.released = released;
-        self.health.clock_outliers = self.clock.outliers();
+        // A dropped outlier is a rejected fix too (the totals count every fix thrown away).
+        let dropped = self.clock.outliers() - self.health.clock_outliers;
+        if dropped > 0 {
+            self.health.clock_outliers += dropped;
+            self.health.motion_rejected += dropped;
+            self.health.rejected = self.health.decode_rejected + self.health.motion_rejected;
+            self.health.last_warning = Some(format!(
+                "rejected: a fix more than {:.0} min from the others in time (wrong date?)",
+                super::resync::FAR_S / 60.0
+            ));
+        }
     }
 
     fn on_usable_sample(&mut self, s: &Sample) {
