@@ -61,11 +61,18 @@ impl Client {
         }
     }
 
+    /// The next data frame (a connection's end, `FrameKind::Closed`, is skipped).
     async fn recv(&mut self) -> RawFrame {
-        timeout(WAIT, self.rx.recv())
-            .await
-            .expect("a frame in time")
-            .expect("channel open")
+        timeout(WAIT, async {
+            loop {
+                let f = self.rx.recv().await.expect("channel open");
+                if f.kind != evshadow::ingest::frame::FrameKind::Closed {
+                    return f;
+                }
+            }
+        })
+        .await
+        .expect("a frame in time")
     }
 
     async fn wait_stats(&self, cond: impl Fn(&SourceStatsSnapshot) -> bool) -> SourceStatsSnapshot {
