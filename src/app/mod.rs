@@ -11,6 +11,7 @@ pub mod live;
 pub mod logging;
 pub mod pipeline;
 pub mod recorder;
+pub mod reorder;
 pub mod report;
 pub mod runtime;
 pub mod settings;

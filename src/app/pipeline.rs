@@ -1,5 +1,6 @@
 //! The synchronous pipeline every mode shares: raw frames → decoders → engine.
 
+use super::reorder::ReorderBuffer;
 use crate::ingest::decode::Decoders;
 use crate::ingest::frame::{FrameKind, RawFrame};
 use crate::sim::engine::{Engine, EngineCommand, Input, RunSummary};
@@ -9,6 +10,9 @@ use crate::sim::time::Timestamp;
 
 pub struct Pipeline {
     decoders: Decoders,
+    /// Samples of batched requests (HTTP push), merged in time order across late batches.
+    reorder: ReorderBuffer,
+    batch: Vec<Sample>,
     engine: Engine,
     samples: Vec<Sample>,
     frames: u64,
@@ -23,6 +27,8 @@ impl Pipeline {
     pub fn new(decoders: Decoders, engine: Engine) -> Self {
         Pipeline {
             decoders,
+            reorder: ReorderBuffer::default(),
+            batch: Vec::new(),
             engine,
             samples: Vec::with_capacity(16),
             frames: 0,
@@ -39,7 +45,13 @@ impl Pipeline {
             return;
         }
         self.frames += 1;
-        self.decoders.push(frame, &mut self.samples);
+        if frame.kind == FrameKind::HttpBody {
+            // Requests may arrive out of order (Sensor Logger): a late batch is merged.
+            self.decoders.push(frame, &mut self.batch);
+            self.reorder.push(&mut self.batch, &mut self.samples);
+        } else {
+            self.decoders.push(frame, &mut self.samples);
+        }
         self.feed();
         if let Some(t) = self.engine.time() {
             self.last_arrival = Some((frame.t_recv, t));
@@ -48,6 +60,7 @@ impl Pipeline {
 
     /// End of input: emits what the decoders still assemble.
     pub fn finish(&mut self) {
+        self.reorder.flush(&mut self.samples);
         self.decoders.flush(&mut self.samples);
         self.feed();
     }
@@ -63,6 +76,10 @@ impl Pipeline {
         if let Some((arrival, data)) = self.last_arrival {
             let silent_s = now_wall.seconds_since(arrival);
             if silent_s > 0.0 {
+                // A quiet phone's last batch does not wait for the next one.
+                self.reorder
+                    .release_at(data.plus_secs(silent_s), &mut self.samples);
+                self.feed();
                 self.engine.handle(Input::Tick(data.plus_secs(silent_s)));
             }
         }
