@@ -75,7 +75,8 @@ fn decode(path: &Path, opts: &DecodeOptions) -> Result<Recording, String> {
         // GGA-only logs carry the time of day without a date: such a drive cannot be put on
         // a calendar among the others.
         return Err(
-            "its fixes have no calendar date (time of day only, e.g. GGA without RMC)".to_owned(),
+            "its times have no calendar date (GGA-only NMEA, or a drive log timed from its start)"
+                .to_owned(),
         );
     }
     Ok(Recording {
