@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use anyhow::{Context, bail};
 use clap::{Parser, Subcommand, ValueEnum};
 
-use crate::app::cycles::{CYCLE_PAYLOAD_KG, builtin_cycle, run_cycle};
+use crate::app::cycles::{CYCLE_PAYLOAD_KG, CycleWeather, builtin_cycle, run_cycle_in};
 use std::io::IsTerminal;
 
 use crate::app::headless::{HeadlessSinks, replay_file};
@@ -40,6 +40,13 @@ pub enum Format {
     Json,
 }
 
+/// Heating and air-conditioning in a cycle run.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+pub enum CycleHvac {
+    Model,
+    Off,
+}
+
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Run a drive cycle (nedc, wltc, udds, hwfet, us06 or a CSV `time_s,speed_kmh[,grade_pct]`) for vehicles.
@@ -57,6 +64,16 @@ pub enum Command {
         payload_kg: f64,
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
+        /// Ambient temperature, °C: a cold (or hot) start soaked at it, with air density,
+        /// tyres, battery temperature and the climate model.
+        #[arg(long, allow_negative_numbers = true)]
+        ambient_c: Option<f64>,
+        /// With --ambient-c: the climate model heats or cools the cabin (`model`), or not (`off`).
+        #[arg(long, value_enum, default_value_t = CycleHvac::Model, requires = "ambient_c")]
+        hvac: CycleHvac,
+        /// Cabin set-point of the climate model, °C.
+        #[arg(long, default_value_t = crate::sim::thermal::cabin::DEFAULT_SET_POINT_C)]
+        set_point_c: f64,
     },
     /// Replay a recording, a raw NMEA log, JSON lines, a Sensor Logger CSV or a drive log CSV.
     Replay(ReplayArgs),
@@ -227,9 +244,24 @@ pub fn run() -> anyhow::Result<()> {
             vehicles_dir,
             payload_kg,
             format,
+            ambient_c,
+            hvac,
+            set_point_c,
         } => {
+            let weather = match ambient_c {
+                Some(t) => {
+                    crate::app::setup::check_ambient_c(t)?;
+                    crate::app::setup::check_set_point_c(set_point_c)?;
+                    Some(CycleWeather {
+                        ambient_c: t,
+                        climate: hvac == CycleHvac::Model,
+                        set_point_c,
+                    })
+                }
+                None => None,
+            };
             let loaded = load_named_or_bundled(&vehicles, vehicles_dir.as_deref())?;
-            cmd_cycle_loaded(&cycle, loaded, payload_kg, format, &mut stdout)
+            cmd_cycle_loaded(&cycle, loaded, payload_kg, weather, format, &mut stdout)
         }
         Command::Vehicles { paths } => cmd_vehicles(&paths, &mut stdout),
         Command::Replay(args) => {
@@ -331,6 +363,7 @@ pub fn cmd_cycle(
     cycle: &str,
     vehicles: &[PathBuf],
     payload_kg: f64,
+    weather: Option<CycleWeather>,
     format: Format,
     out: &mut impl std::io::Write,
 ) -> anyhow::Result<()> {
@@ -338,7 +371,7 @@ pub fn cmd_cycle(
         .iter()
         .map(|p| load_vehicle(p))
         .collect::<Result<Vec<_>, _>>()?;
-    cmd_cycle_loaded(cycle, loaded, payload_kg, format, out)
+    cmd_cycle_loaded(cycle, loaded, payload_kg, weather, format, out)
 }
 
 /// `cycle` for vehicles already loaded (named files, a folder or the bundled set).
@@ -346,6 +379,7 @@ pub fn cmd_cycle_loaded(
     cycle: &str,
     vehicles: Vec<LoadedVehicle>,
     payload_kg: f64,
+    weather: Option<CycleWeather>,
     format: Format,
     out: &mut impl std::io::Write,
 ) -> anyhow::Result<()> {
@@ -355,7 +389,7 @@ pub fn cmd_cycle_loaded(
     let cycle = load_cycle(cycle)?;
     let mut results = Vec::new();
     for v in vehicles {
-        results.push((run_cycle(&cycle, &v, payload_kg), v));
+        results.push((run_cycle_in(&cycle, &v, payload_kg, weather), v));
     }
     let text = match format {
         Format::Json => report::cycle_json(&cycle, &results),

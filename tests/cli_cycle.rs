@@ -22,7 +22,7 @@ fn cycle_json_has_exactly_the_documented_shape() {
         vehicle("renault-zoe-2013.toml"),
         vehicle("mitsubishi-i-miev.toml"),
     ];
-    cmd_cycle("nedc", &files, 100.0, Format::Json, &mut out).unwrap();
+    cmd_cycle("nedc", &files, 100.0, None, Format::Json, &mut out).unwrap();
     let text = String::from_utf8(out).unwrap();
     assert_eq!(text.lines().count(), 1, "exactly one JSON document");
     let doc: serde_json::Value = serde_json::from_str(&text).unwrap();
@@ -67,6 +67,7 @@ fn cycle_table_shows_the_official_figure_and_difference() {
         "nedc",
         &[vehicle("renault-zoe-2013.toml")],
         100.0,
+        None,
         Format::Table,
         &mut out,
     )
@@ -92,6 +93,7 @@ fn user_csv_cycles_and_clear_errors() {
         csv.to_str().unwrap(),
         &[vehicle("renault-zoe-2013.toml")],
         100.0,
+        None,
         Format::Json,
         &mut out,
     )
@@ -105,6 +107,7 @@ fn user_csv_cycles_and_clear_errors() {
         "nosuch",
         &[vehicle("renault-zoe-2013.toml")],
         100.0,
+        None,
         Format::Json,
         &mut Vec::new(),
     )
@@ -114,6 +117,7 @@ fn user_csv_cycles_and_clear_errors() {
         "nedc",
         &[vehicle("renault-zoe-2013.toml")],
         -5.0,
+        None,
         Format::Json,
         &mut Vec::new(),
     )

@@ -1,6 +1,7 @@
 //! Drive cycles bundled in the binary, and cycle runs (the `cycle` command).
 
 use crate::sim::cycle::{CycleError, DriveCycle};
+use crate::sim::thermal::{self, VehicleThermal};
 use crate::sim::time::Timestamp;
 use crate::sim::vehicle::{StepContext, Vehicle};
 
@@ -75,16 +76,60 @@ pub struct CycleResult {
     pub range_km: f64,
     pub not_followed_s: f64,
     pub mass_kg: f64,
+    /// With `--ambient-c`: the temperature (°C), the climate model's energy (Wh, inside
+    /// `aux_wh`) and the cold battery's extra losses (Wh, inside `energy_wh`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ambient_c: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hvac_wh: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub battery_thermal_loss_wh: Option<f64>,
     #[serde(skip)]
     pub vehicle: Vehicle,
+}
+
+/// A cycle in weather: the ambient temperature, and whether the climate model runs.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct CycleWeather {
+    pub ambient_c: f64,
+    pub climate: bool,
+    pub set_point_c: f64,
 }
 
 /// Runs a cycle with auxiliaries off (as the regulation does).
 #[must_use]
 pub fn run_cycle(cycle: &DriveCycle, v: &LoadedVehicle, payload_kg: f64) -> CycleResult {
+    run_cycle_in(cycle, v, payload_kg, None)
+}
+
+/// Runs a cycle, in weather when given: car and cabin soaked at the ambient temperature at
+/// the start (a cold start, as AAA's and the regulation's cold tests), the climate model on
+/// or off, base auxiliaries off (as the regulation).
+#[must_use]
+pub fn run_cycle_in(
+    cycle: &DriveCycle,
+    v: &LoadedVehicle,
+    payload_kg: f64,
+    weather: Option<CycleWeather>,
+) -> CycleResult {
     let mut vehicle = Vehicle::new(v.model(payload_kg));
-    for m in cycle.steps(Timestamp::ZERO) {
-        vehicle.step(&StepContext::new(&m), 0.0);
+    let mut hvac_wh = 0.0;
+    match weather {
+        None => {
+            for m in cycle.steps(Timestamp::ZERO) {
+                vehicle.step(&StepContext::new(&m), 0.0);
+            }
+        }
+        Some(w) => {
+            let mut th = VehicleThermal::new(&v.params, w.set_point_c);
+            let (air, rolling) = thermal::road_factors(w.ambient_c, 0.0);
+            let hvac = (!w.climate).then_some(0.0);
+            for m in cycle.steps(Timestamp::ZERO) {
+                let ctx = StepContext::new(&m).with_ambient(air, rolling);
+                hvac_wh +=
+                    th.drive(&mut vehicle, &ctx, w.ambient_c, 0.0, hvac).hvac_w * m.dt_s / 3600.0;
+            }
+        }
     }
     let c = &vehicle.counters;
     let km = c.distance_m / 1000.0;
@@ -101,6 +146,9 @@ pub fn run_cycle(cycle: &DriveCycle, v: &LoadedVehicle, payload_kg: f64) -> Cycl
         range_km: v.params.battery.usable_kwh * 1000.0 / consumption,
         not_followed_s: c.not_followed_s,
         mass_kg: vehicle.model.mass_kg,
+        ambient_c: weather.map(|w| w.ambient_c),
+        hvac_wh: weather.map(|_| hvac_wh),
+        battery_thermal_loss_wh: weather.map(|_| c.battery_thermal_loss_wh),
         vehicle,
     }
 }

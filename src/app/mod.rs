@@ -19,3 +19,4 @@ pub mod setup;
 pub mod sweep;
 pub mod vehicles;
 pub mod verdict;
+pub mod weather;

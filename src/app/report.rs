@@ -114,7 +114,7 @@ pub fn cycle_json(cycle: &DriveCycle, results: &[(CycleResult, LoadedVehicle)]) 
     let vehicles: Vec<_> = results
         .iter()
         .map(|(r, _)| {
-            json!({
+            let mut v = json!({
                 "name": r.name,
                 "file": r.file,
                 "consumption_wh_per_km": r.consumption_wh_per_km,
@@ -125,7 +125,13 @@ pub fn cycle_json(cycle: &DriveCycle, results: &[(CycleResult, LoadedVehicle)]) 
                 "range_km": r.range_km,
                 "not_followed_s": r.not_followed_s,
                 "mass_kg": r.mass_kg,
-            })
+            });
+            if let Some(t) = r.ambient_c {
+                v["ambient_c"] = json!(t);
+                v["hvac_wh"] = json!(r.hvac_wh);
+                v["battery_thermal_loss_wh"] = json!(r.battery_thermal_loss_wh);
+            }
+            v
         })
         .collect();
     let doc = json!({

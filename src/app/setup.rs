@@ -11,8 +11,10 @@ use super::sweep::{self, Sweep, Variant};
 use super::vehicles::{LoadedVehicle, bundled_vehicles, load_vehicle, vehicle_files};
 use crate::sim::charger::{ChargePolicy, ChargerSpec};
 use crate::sim::cycle::DriveCycle;
+use crate::sim::engine::AmbientConfig;
 use crate::sim::engine::{EngineConfig, VehicleSetup};
 use crate::sim::run::{HvacMode, RunConfig};
+use crate::sim::thermal::cabin::DEFAULT_SET_POINT_C;
 
 /// Live and replay default: a 75 kg driver (MODEL.md).
 pub const DRIVER_KG: f64 = 75.0;
@@ -55,6 +57,17 @@ pub struct SimOptions {
     /// when its columns exist), `model` the vehicle model's.
     #[arg(long, value_enum, value_name = "logged|model")]
     pub hvac: Option<HvacChoice>,
+    /// Ambient temperature, °C. Turns on the weather model: air density, tyres, battery
+    /// temperature and the climate model (heating/A-C levels become manual overrides).
+    #[arg(long, allow_negative_numbers = true, conflicts_with = "weather")]
+    pub ambient_c: Option<f64>,
+    /// Ambient temperature over time: a CSV with `time` (ISO 8601 or epoch seconds) and
+    /// `temp_c` columns (hourly is enough).
+    #[arg(long, value_name = "FILE")]
+    pub weather: Option<PathBuf>,
+    /// Cabin set-point of the climate model, °C.
+    #[arg(long, default_value_t = DEFAULT_SET_POINT_C)]
+    pub set_point_c: f64,
     /// Sweep a parameter of every vehicle: KEY=V1,V2,… or KEY=FROM:TO:STEP (repeatable; the
     /// configurations are the cartesian product). Keys: battery_kwh, payload_kg, curb_mass_kg,
     /// max_power_kw, drag_coefficient, frontal_area_m2, rolling_resistance_coefficient,
@@ -92,6 +105,9 @@ impl Default for SimOptions {
             hvac: None,
             sweep: Vec::new(),
             sweep_file: None,
+            ambient_c: None,
+            weather: None,
+            set_point_c: DEFAULT_SET_POINT_C,
         }
     }
 }
@@ -132,7 +148,23 @@ impl SimOptions {
         Ok(EngineConfig {
             kinematics: file.kinematics.clone(),
             chargers,
+            ambient: self.ambient()?,
             ..EngineConfig::default()
+        })
+    }
+
+    /// `--ambient-c` or `--weather`, checked.
+    pub fn ambient(&self) -> anyhow::Result<AmbientConfig> {
+        if let Some(t) = self.ambient_c {
+            check_ambient_c(t)?;
+        }
+        Ok(AmbientConfig {
+            fixed_c: self.ambient_c,
+            series: self
+                .weather
+                .as_deref()
+                .map(super::weather::read_weather_csv)
+                .transpose()?,
         })
     }
 
@@ -151,7 +183,9 @@ impl SimOptions {
             "--payload-kg {}: must be between 0 and 5000 kg",
             self.payload_kg
         );
+        check_set_point_c(self.set_point_c)?;
         let mut run = RunConfig::new(reference_wh_per_km);
+        run.set_point_c = self.set_point_c;
         run.soc_start = self.soc_start / 100.0;
         run.charge_target = self.charge_target / 100.0;
         run.heating_level = self.heating;
@@ -265,4 +299,22 @@ pub fn reference_consumption_wh_per_km(v: &LoadedVehicle, payload_kg: f64) -> f6
     let r = run_cycle(cycle, v, payload_kg);
     let base_aux_wh = v.params.auxiliaries.base_w * cycle.duration_s() / 3600.0;
     (r.energy_wh + base_aux_wh) / (cycle.distance_m() / 1000.0)
+}
+
+/// `--ambient-c`: a temperature cars are driven in.
+pub fn check_ambient_c(t: f64) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        t.is_finite() && (-50.0..=55.0).contains(&t),
+        "--ambient-c {t}: must be between -50 and 55 °C"
+    );
+    Ok(())
+}
+
+/// `--set-point-c`: a cabin temperature people choose.
+pub fn check_set_point_c(t: f64) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        t.is_finite() && (10.0..=32.0).contains(&t),
+        "--set-point-c {t}: must be between 10 and 32 °C"
+    );
+    Ok(())
 }

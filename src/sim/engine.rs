@@ -11,6 +11,7 @@ use super::resync::{ClockGuard, Resync};
 use super::run::{HvacMode, RunConfig, VehicleCommand, VehicleRun, VehicleSummary};
 use super::sample::{ClimateSample, GpsFix, Sample};
 use super::snapshot::{Event, MotionView, Snapshot, SourceHealth, VehicleSnapshot};
+use super::thermal::{self, weather::WeatherSeries};
 use super::time::Timestamp;
 use super::vehicle::charging::Supply;
 use super::vehicle::{StepContext, Vehicle, VehicleModel, VehicleParams};
@@ -54,6 +55,24 @@ pub struct EngineConfig {
     /// Without data for this long (data time, from ticks) the stream counts as stopped and the
     /// vehicles' dwell timers run on (the car is taken as standing).
     pub stream_timeout_s: f64,
+    pub ambient: AmbientConfig,
+}
+
+/// Where the ambient temperature comes from (first that applies): a fixed value
+/// (`--ambient-c`), a weather series (`--weather`), else none (reference conditions).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct AmbientConfig {
+    pub fixed_c: Option<f64>,
+    pub series: Option<WeatherSeries>,
+}
+
+impl AmbientConfig {
+    /// Ambient temperature at `t`, °C.
+    #[must_use]
+    pub fn at(&self, t: Timestamp) -> Option<f64> {
+        self.fixed_c
+            .or_else(|| self.series.as_ref().map(|s| s.at(t)))
+    }
 }
 
 /// Commands from the dashboard or a script.
@@ -195,6 +214,10 @@ pub struct Engine {
     clock: ClockGuard,
     /// Fixes the clock guard released (reused buffer).
     released: Vec<GpsFix>,
+    ambient_cfg: AmbientConfig,
+    /// The model's ambient temperature now, and the latest one the data logged (°C).
+    ambient_c: Option<f64>,
+    data_ambient_c: Option<f64>,
     runs: Vec<VehicleRun>,
     chargers: Vec<ChargerSpec>,
     history: HistoryConfig,
@@ -228,6 +251,9 @@ impl Engine {
             .collect();
         Engine {
             kinematics: Kinematics::new(&cfg.kinematics),
+            ambient_cfg: cfg.ambient.clone(),
+            ambient_c: None,
+            data_ambient_c: None,
             runs,
             chargers: cfg.chargers.clone(),
             history: cfg.history,
@@ -362,6 +388,7 @@ impl Engine {
         }
         if let Some(gap) = out.gap {
             self.health.gaps += 1;
+            self.set_ambient(gap.from);
             // Borrow the charger in place (a clone would allocate its name on every step).
             let here = charger_at(&self.chargers, self.place);
             for run in &mut self.runs {
@@ -380,7 +407,12 @@ impl Engine {
             self.steps += 1;
             self.last_step = Some(m);
             self.first_time.get_or_insert(m.time);
-            let ctx = StepContext::new(&m);
+            let mut ctx = StepContext::new(&m);
+            if let Some(a) = self.set_ambient(m.time) {
+                let altitude_m = self.kinematics.current().altitude_m.unwrap_or(0.0);
+                let (air, rolling) = thermal::road_factors(a, altitude_m);
+                ctx = ctx.with_ambient(air, rolling);
+            }
             let here = charger_at(&self.chargers, self.place);
             for run in &mut self.runs {
                 run.motion_step(&ctx, &m, here, self.place);
@@ -425,7 +457,8 @@ impl Engine {
     /// every vehicle (each decides by its [`super::run::HvacMode`]).
     fn on_climate(&mut self, c: &ClimateSample) {
         if let Some(t) = c.ambient_temp_c.filter(|t| t.is_finite()) {
-            self.motion.ambient_temp_c = Some(t);
+            self.data_ambient_c = Some(t);
+            self.set_ambient(c.time);
             self.ambient.0 += t;
             self.ambient.1 += 1;
         }
@@ -453,11 +486,32 @@ impl Engine {
             return;
         }
         // The phone is silent: time passes for the vehicles as standing time.
+        self.set_ambient(now);
         let here = charger_at(&self.chargers, self.place);
         for run in &mut self.runs {
             run.tick(now, here);
         }
         self.advance_time(now);
+    }
+
+    /// The ambient temperature at `t` for every vehicle (`--ambient-c`, else `--weather`, else
+    /// the data's latest); returns it.
+    fn set_ambient(&mut self, t: Timestamp) -> Option<f64> {
+        let a = self.ambient_cfg.at(t).or(self.data_ambient_c);
+        if a != self.ambient_c {
+            self.ambient_c = a;
+            self.motion.ambient_temp_c = a;
+            for run in &mut self.runs {
+                run.set_ambient(a);
+            }
+        }
+        a
+    }
+
+    /// Ambient temperature now, °C, when known.
+    #[must_use]
+    pub fn ambient_c(&self) -> Option<f64> {
+        self.ambient_c
     }
 
     fn on_command(&mut self, c: EngineCommand) {

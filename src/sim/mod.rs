@@ -16,6 +16,7 @@ pub mod run;
 pub mod sample;
 pub mod snapshot;
 pub mod state;
+pub mod thermal;
 pub mod time;
 pub mod units;
 pub mod vehicle;

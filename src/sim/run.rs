@@ -29,6 +29,8 @@ use crate::sim::snapshot::{Event, PowerBreakdown, VehicleSnapshot};
 use crate::sim::state::{
     Manual, Reason, StateInputs, Thresholds, Transition, VehicleState, next, standing_after,
 };
+use crate::sim::thermal::VehicleThermal;
+use crate::sim::thermal::cabin::DEFAULT_SET_POINT_C;
 use crate::sim::time::Timestamp;
 use crate::sim::vehicle::battery::Battery;
 use crate::sim::vehicle::charging::{ChargingLimits, Supply};
@@ -70,6 +72,8 @@ pub enum HvacMode {
     Logged,
     /// The model's HVAC power, whatever the data logged.
     Model,
+    /// Cabin set-point of the climate model, °C (`--set-point-c`, default 21).
+    pub set_point_c: f64,
 }
 
 impl RunConfig {
@@ -87,6 +91,7 @@ impl RunConfig {
             heating_level: 0,
             cooling_level: 0,
             hvac: HvacMode::default(),
+            set_point_c: DEFAULT_SET_POINT_C,
         }
     }
 }
@@ -177,6 +182,22 @@ pub struct VehicleSummary {
     pub reference_wh_per_km: f64,
     /// The range estimator's consumption at the end (Wh/km).
     pub consumption_estimate_wh_per_km: f64,
+    /// With an ambient temperature (weather): its mean over the driving time (°C), the
+    /// heating and air-conditioning energy (Wh, climate model or manual levels; also inside
+    /// `aux_wh`), the cold battery's extra losses (Wh, inside `energy_wh`) and the pack
+    /// temperature at the end (°C). Absent without one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub weather: Option<WeatherSummary>,
+}
+
+/// The weather part of a vehicle's summary (see [`VehicleSummary::weather`]).
+#[derive(Copy, Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct WeatherSummary {
+    pub ambient_mean_c: f64,
+    pub hvac_wh: f64,
+    pub battery_thermal_loss_wh: f64,
+    pub battery_end_c: f64,
+    pub cabin_end_c: f64,
 }
 
 /// A charger at the current place, as this vehicle sees it.
@@ -251,6 +272,14 @@ pub struct VehicleRun {
     policy: Option<ChargePolicy>,
     target_soc: f64,
     reference_wh_per_km: f64,
+    thermal: VehicleThermal,
+    /// Ambient temperature now (°C), when known.
+    ambient_c: Option<f64>,
+    /// Heating and A/C energy (Wh); ambient × driving time (°C·s) and driving time with an
+    /// ambient (s), for the mean.
+    hvac_wh: f64,
+    ambient_c_s: f64,
+    ambient_s: f64,
 
     state: VehicleState,
     since: Option<Timestamp>,
@@ -315,6 +344,11 @@ impl VehicleRun {
             policy: cfg.policy,
             target_soc: cfg.charge_target.clamp(0.0, 1.0),
             reference_wh_per_km: cfg.reference_wh_per_km,
+            thermal: VehicleThermal::new(params, cfg.set_point_c),
+            ambient_c: None,
+            hvac_wh: 0.0,
+            ambient_c_s: 0.0,
+            ambient_s: 0.0,
             state: VehicleState::Driving,
             since: None,
             now: Timestamp::ZERO,
@@ -436,16 +470,18 @@ impl VehicleRun {
         }
 
         match self.state {
-            VehicleState::Driving | VehicleState::Depleted => self.drive(step, m, self.aux_on_w),
+            VehicleState::Driving | VehicleState::Depleted => self.drive(step, m, true),
             VehicleState::Parked | VehicleState::Charging => {
                 if standing {
                     self.last_power = PowerBreakdown::default();
                     if self.state == VehicleState::Charging && t1 > self.now {
                         self.charge_until(t1);
+                    } else {
+                        self.stand(m.dt_s);
                     }
                 } else {
                     // Pulling out: the motion is real, the car is not yet "on".
-                    self.drive(step, m, 0.0);
+                    self.drive(step, m, false);
                 }
             }
         }
@@ -476,12 +512,54 @@ impl VehicleRun {
         }
     }
 
-    /// The model step and the battery; records where the battery ran empty.
+    /// The heating and air-conditioning power of the manual levels, if any is set (W).
+    fn manual_hvac_w(&self) -> Option<f64> {
+        (self.heating_level > 0 || self.cooling_level > 0).then(|| {
+            self.heating_levels_w[usize::from(self.heating_level)]
+                + self.cooling_levels_w[usize::from(self.cooling_level)]
+        })
+    }
+
+    /// The ambient temperature from now on (°C), `None` when unknown.
+    pub fn set_ambient(&mut self, ambient_c: Option<f64>) {
+        self.ambient_c = ambient_c;
+    }
+
+    /// Standing with the car off for `dt_s`: cabin and pack drift towards ambient.
+    fn stand(&mut self, dt_s: f64) {
+        if let Some(a) = self.ambient_c {
+            self.thermal.stand(a, dt_s, 0.0);
+        }
+    }
+
+    /// The model step and the battery (`on`: the car is on, auxiliaries run); records where
+    /// the battery ran empty.
     #[inline]
-    fn drive(&mut self, step: &StepContext, m: &MotionInput, aux_w: f64) {
+    fn drive(&mut self, step: &StepContext, m: &MotionInput, on: bool) {
         let distance_before_m = self.vehicle.counters.distance_m;
         let energy_before_wh = self.battery.energy_wh;
-        let e_wh = self.vehicle.step(step, aux_w);
+        let e_wh = match self.ambient_c {
+            None => {
+                let aux_w = if on { self.aux_on_w } else { 0.0 };
+                if on && let Some(w) = self.logged_hvac_w.or_else(|| self.manual_hvac_w()) {
+                    self.hvac_wh += w * step.dt_s / 3600.0;
+                }
+                self.vehicle.step(step, aux_w)
+            }
+            Some(a) => {
+                let (base_w, hvac) = if on {
+                    // Measured power (HvacMode::Logged) or manual levels override the model.
+                    (self.aux_base_w, self.logged_hvac_w.or_else(|| self.manual_hvac_w()))
+                } else {
+                    (0.0, Some(0.0))
+                };
+                let r = self.thermal.drive(&mut self.vehicle, step, a, base_w, hvac);
+                self.hvac_wh += r.hvac_w * step.dt_s / 3600.0;
+                self.ambient_c_s += a * step.dt_s;
+                self.ambient_s += step.dt_s;
+                r.battery_wh
+            }
+        };
         self.last_power = self.vehicle.last;
         let short = self.battery.apply(e_wh);
         self.range.add(e_wh, step.distance_m);
@@ -878,11 +956,12 @@ impl VehicleRun {
                 break;
             }
             let mut t = self.next_timer(no_data).map_or(to, |x| x.min(to));
-            if self.state == VehicleState::Charging
-                && (self.standing || no_data)
-                && let Some(done) = self.charge_until(t)
-            {
-                t = done;
+            if self.state == VehicleState::Charging && (self.standing || no_data) {
+                if let Some(done) = self.charge_until(t) {
+                    t = done;
+                }
+            } else {
+                self.stand(t.seconds_since(self.now));
             }
             self.now = t;
             self.evaluate(t, no_data);
@@ -899,9 +978,18 @@ impl VehicleRun {
         if dt_s <= 0.0 {
             return None;
         }
+        // A cold pack accepts less (sim::thermal::battery); the charge's losses warm it.
+        self.charging.acceptance = self.thermal.acceptance();
         let r = self
             .charging
             .charge(&mut self.battery, a.supply, self.target_soc, dt_s);
+        if let Some(amb) = self.ambient_c {
+            self.thermal
+                .stand(amb, dt_s, -r.battery_wh * 3600.0 / r.elapsed_s.max(1e-9));
+            if r.elapsed_s < dt_s {
+                self.thermal.stand(amb, dt_s - r.elapsed_s, 0.0);
+            }
+        }
         a.battery_wh += r.battery_wh;
         a.wall_wh += r.wall_wh;
         self.charged_wh += r.battery_wh;
@@ -978,6 +1066,9 @@ impl VehicleRun {
         out.heating_level = self.heating_level;
         out.cooling_level = self.cooling_level;
         out.not_followed_s = c.not_followed_s;
+        let temps = self.thermal.temperatures_c();
+        out.cabin_c = temps.map(|t| t.0);
+        out.battery_c = temps.map(|t| t.1);
     }
 
     /// Moves the events since the last call to `out`, tagged with `vehicle` (the index into
@@ -1080,7 +1171,31 @@ impl VehicleRun {
             energy_overflow_wh: self.battery.overflow_wh,
             reference_wh_per_km: self.reference_wh_per_km,
             consumption_estimate_wh_per_km: self.range.consumption_wh_per_km(),
+            weather: self.weather_summary(),
         }
+    }
+}
+
+impl VehicleRun {
+    fn weather_summary(&self) -> Option<WeatherSummary> {
+        let (cabin_end_c, battery_end_c) = self.thermal.temperatures_c()?;
+        Some(WeatherSummary {
+            ambient_mean_c: if self.ambient_s > 0.0 {
+                self.ambient_c_s / self.ambient_s
+            } else {
+                self.ambient_c.unwrap_or(cabin_end_c)
+            },
+            hvac_wh: self.hvac_wh,
+            battery_thermal_loss_wh: self.vehicle.counters.battery_thermal_loss_wh,
+            battery_end_c,
+            cabin_end_c,
+        })
+    }
+
+    /// Cabin and pack temperatures (°C), once an ambient temperature is known.
+    #[must_use]
+    pub fn temperatures_c(&self) -> Option<(f64, f64)> {
+        self.thermal.temperatures_c()
     }
 }
 

@@ -90,7 +90,8 @@ pub struct MotionView {
     pub satellites_used: Option<u32>,
     pub satellites_visible: Option<u32>,
     pub hdop: Option<f64>,
-    /// Outside temperature a drive log reports, °C.
+    /// Ambient temperature of the weather model, °C: `--ambient-c`, else `--weather`, else the
+    /// latest a drive log reported.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ambient_temp_c: Option<f64>,
     pub distance_m: f64,
@@ -156,6 +157,11 @@ pub struct VehicleSnapshot {
     pub heating_level: u8,
     pub cooling_level: u8,
     pub not_followed_s: f64,
+    /// Cabin and battery temperatures of the weather model, °C (absent without an ambient).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cabin_c: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub battery_c: Option<f64>,
     /// Recent battery power (data time s, W) for charts.
     #[serde(skip)]
     pub power_history: Arc<Vec<(f64, f64)>>,

@@ -96,6 +96,9 @@ pub struct ChargingLimits {
     /// Battery acceptance (`battery.max_charge_power_kw`, also the regen limit).
     pub battery_max_w: f64,
     pub curve: ChargingCurve,
+    /// Share of the curve and of the battery's acceptance a cold pack takes (0..1, 1 warm;
+    /// set from `sim::thermal::battery` before each charge interval).
+    pub acceptance: f64,
 }
 
 /// What one call of [`ChargingLimits::charge`] did.
@@ -120,6 +123,7 @@ impl ChargingLimits {
             efficiency: p.efficiency,
             battery_max_w: b.max_charge_power_w(),
             curve: ChargingCurve::from_params(p),
+            acceptance: 1.0,
         }
     }
 
@@ -142,8 +146,7 @@ impl ChargingLimits {
             ChargerKind::Dc => self.wall_limit_w(s),
         };
         inlet_w
-            .min(self.curve.power_w(soc))
-            .min(self.battery_max_w)
+            .min(self.curve.power_w(soc).min(self.battery_max_w) * self.acceptance)
             .max(0.0)
     }
 

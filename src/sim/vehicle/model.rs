@@ -19,7 +19,7 @@ use crate::sim::units::{G_MPS2, J_PER_WH};
 pub const AIR_DENSITY_KG_PER_M3: f64 = 1.2;
 
 /// Terms of a motion step that are the same for every vehicle: computed once per step.
-#[derive(Copy, Clone, Debug, Default, PartialEq)]
+#[derive(Copy, Clone, Debug, PartialEq)]
 pub struct StepContext {
     pub dt_s: f64,
     pub speed_mps: f64,
@@ -28,6 +28,17 @@ pub struct StepContext {
     pub sin_angle: f64,
     pub cos_angle: f64,
     pub distance_m: f64,
+    /// Air density relative to the reference 1.2 kg/m³ (`sim::thermal::air`); 1 when the
+    /// ambient temperature is unknown.
+    pub air_density_factor: f64,
+    /// Rolling resistance relative to the vehicle file's (20 °C) figure (`sim::thermal::tyres`).
+    pub rolling_factor: f64,
+}
+
+impl Default for StepContext {
+    fn default() -> Self {
+        StepContext::new(&MotionInput::default())
+    }
 }
 
 impl StepContext {
@@ -42,7 +53,17 @@ impl StepContext {
             sin_angle,
             cos_angle,
             distance_m: m.distance_m,
+            air_density_factor: 1.0,
+            rolling_factor: 1.0,
         }
+    }
+
+    /// The same step in other air and on colder or warmer tyres (factors as the fields).
+    #[must_use]
+    pub fn with_ambient(mut self, air_density_factor: f64, rolling_factor: f64) -> Self {
+        self.air_density_factor = air_density_factor;
+        self.rolling_factor = rolling_factor;
+        self
     }
 }
 
@@ -72,13 +93,16 @@ pub struct EnergyCounters {
     pub inertia_wh: f64,
     pub distance_m: f64,
     pub time_s: f64,
+    /// Battery losses beyond those at 25 °C (a cold pack's higher resistance), Wh.
+    #[serde(default)]
+    pub battery_thermal_loss_wh: f64,
 }
 
 impl EnergyCounters {
-    /// Net battery energy: traction − regen + auxiliaries.
+    /// Net battery energy: traction − regen + auxiliaries + the cold battery's extra losses.
     #[must_use]
     pub fn battery_net_wh(&self) -> f64 {
-        self.traction_wh - self.regen_wh + self.aux_wh
+        self.traction_wh - self.regen_wh + self.aux_wh + self.battery_thermal_loss_wh
     }
 }
 
@@ -180,15 +204,28 @@ impl VehicleModel {
     /// the step's powers.
     #[inline]
     pub fn step(&self, s: &StepContext, aux_w: f64, c: &mut EnergyCounters) -> StepPower {
+        self.step_accepting(s, aux_w, 1.0, c)
+    }
+
+    /// [`Self::step`] with the battery accepting only `acceptance` (0..1) of its charge-power
+    /// limit (a cold pack, `sim::thermal::battery`).
+    #[inline]
+    pub fn step_accepting(
+        &self,
+        s: &StepContext,
+        aux_w: f64,
+        acceptance: f64,
+        c: &mut EnergyCounters,
+    ) -> StepPower {
         let v = s.speed_mps;
         let moving = v > 0.0;
         let f_grade = self.mass_kg * G_MPS2 * s.sin_angle;
         let f_roll = if moving {
-            self.f0_n * s.cos_angle + self.f1_n_per_mps * v
+            self.f0_n * s.rolling_factor * s.cos_angle + self.f1_n_per_mps * v
         } else {
             0.0
         };
-        let f_aero = self.f2_n_per_mps2 * s.speed_sq;
+        let f_aero = self.f2_n_per_mps2 * s.air_density_factor * s.speed_sq;
         let f_inertia = self.inertial_mass_kg * s.accel_mps2;
         let force = f_grade + f_roll + f_aero + f_inertia;
         let p_res = force * v;
@@ -241,7 +278,7 @@ impl VehicleModel {
                 .min(self.regen_power_max_w);
             let torque = if omega > 0.0 { shaft_w / omega } else { 0.0 };
             let eta_d = self.eta_d(omega.min(self.omega_max_radps), torque, limit);
-            regen_w = (shaft_w * eta_d * self.eta_e).min(self.battery_charge_max_w);
+            regen_w = (shaft_w * eta_d * self.eta_e).min(self.battery_charge_max_w * acceptance);
             let wheel_regen_w = regen_w / (self.eta_e * eta_d * self.eta_m);
             let friction_w = braking_w - wheel_regen_w;
             c.wheel_braking_wh += braking_w * dt_wh;
@@ -282,6 +319,25 @@ impl Vehicle {
     /// Steps the model and returns the net battery energy of the step (Wh).
     pub fn step(&mut self, s: &StepContext, aux_w: f64) -> f64 {
         self.last = self.model.step(s, aux_w, &mut self.counters);
+        self.last.battery_w * s.dt_s / J_PER_WH
+    }
+
+    /// [`Self::step`] with a cold battery: `acceptance` of its charge-power limit, and
+    /// `extra_loss_w(battery power)` more internal loss (both from `sim::thermal`).
+    pub fn step_thermal(
+        &mut self,
+        s: &StepContext,
+        aux_w: f64,
+        acceptance: f64,
+        extra_loss_w: impl FnOnce(f64) -> f64,
+    ) -> f64 {
+        self.last = self
+            .model
+            .step_accepting(s, aux_w, acceptance, &mut self.counters);
+        let loss_w = extra_loss_w(self.last.battery_w);
+        self.last.battery_w += loss_w;
+        self.last.losses_w += loss_w;
+        self.counters.battery_thermal_loss_wh += loss_w * s.dt_s / J_PER_WH;
         self.last.battery_w * s.dt_s / J_PER_WH
     }
 }

@@ -257,6 +257,18 @@ pub struct AuxParams {
     pub heating_levels_w: [f64; 4],
     /// Air-conditioning power per level: off, low, medium, high (W).
     pub cooling_levels_w: [f64; 4],
+    /// The cabin is heated by a heat pump (COP falling with the ambient temperature) rather
+    /// than a resistive heater (COP 1). Used by the climate model (`sim::thermal::cabin`).
+    #[serde(default)]
+    pub heat_pump: bool,
+    /// Largest electric power of the heater or the A/C compressor, kW (default 5 kW: the
+    /// paper's IV-C upper bound per component).
+    #[serde(default = "default_hvac_max_kw")]
+    pub hvac_max_kw: f64,
+}
+
+fn default_hvac_max_kw() -> f64 {
+    5.0
 }
 
 impl Default for AuxParams {
@@ -265,6 +277,8 @@ impl Default for AuxParams {
             base_w: 250.0,
             heating_levels_w: [0.0, 1000.0, 2500.0, 5000.0],
             cooling_levels_w: [0.0, 500.0, 1200.0, 2500.0],
+            heat_pump: false,
+            hvac_max_kw: default_hvac_max_kw(),
         }
     }
 }
@@ -589,6 +603,13 @@ impl VehicleParams {
             a.base_w,
             (0.0..=5000.0).contains(&a.base_w),
             "must be between 0 and 5000 W",
+        );
+        check(
+            &mut e,
+            "auxiliaries.hvac_max_kw",
+            a.hvac_max_kw,
+            (0.5..=20.0).contains(&a.hvac_max_kw),
+            "must be between 0.5 and 20 kW",
         );
         for (field, levels) in [
             ("auxiliaries.heating_levels_w", &a.heating_levels_w),

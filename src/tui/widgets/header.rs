@@ -92,6 +92,19 @@ impl Header<'_> {
 
     fn gnss_segments(&self) -> Vec<Segment<'static>> {
         let m = &self.snap.motion;
+        let mut v = Self::motion_segments(m);
+        // Only with weather: without an ambient temperature the model runs at 20 °C reference
+        // conditions and there is nothing to show.
+        if let Some(t) = m.ambient_temp_c {
+            v.push(Segment::new(
+                2,
+                vec![Span::raw(format!("ambient {t:.0} °C"))],
+            ));
+        }
+        v
+    }
+
+    fn motion_segments(m: &crate::sim::snapshot::MotionView) -> Vec<Segment<'static>> {
         vec![
             Segment::new(
                 0,
