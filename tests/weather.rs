@@ -211,3 +211,64 @@ fn the_dashboard_header_shows_the_ambient_temperature() {
     let text = draw(&snap);
     assert!(text.contains("ambient -7 °C"), "{text}");
 }
+
+/// Issue 14's acceptance on the ten bundled BMW i3 trips (TUM, CC BY 4.0), replayed as drive
+/// logs with `--hvac model` (ambient from the log, set-point 21 °C), against the logger's
+/// measured ∫V·I dt and heater + A/C energy (`truth.csv`, measured independently of this code):
+/// winter HVAC energy summed within 15 %, battery energy MAE ≤ 8 %, mean bias within ±4 %.
+#[test]
+fn i3_trips_with_the_climate_model_meet_the_acceptance() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let dir = root.join("recordings/realev-i3");
+    let truth = std::fs::read_to_string(dir.join("truth.csv")).expect("bundled");
+    let (mut errors, mut hvac_model, mut hvac_logged) = (Vec::new(), 0.0, 0.0);
+    for line in truth.lines().skip(1) {
+        let r: Vec<&str> = line.split(',').collect();
+        let out = Command::new(env!("CARGO_BIN_EXE_evshadow"))
+            .current_dir(&root)
+            .arg("replay")
+            .arg(dir.join(r[0]))
+            .args(["--headless", "--format", "json", "--hvac", "model"])
+            .args([
+                "--vehicle",
+                "vehicles/bmw-i3-60ah.toml",
+                "--payload-kg",
+                "100",
+            ])
+            .env_remove("EVSHADOW_CONFIG")
+            .env(
+                "XDG_CONFIG_HOME",
+                std::env::temp_dir().join("evshadow-no-config"),
+            )
+            .output()
+            .expect("runs");
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
+        let v = &doc["vehicles"][0];
+        let measured_wh: f64 = r[5].parse().expect("number");
+        let error = v["energy_wh"].as_f64().expect("energy") / measured_wh - 1.0;
+        println!("{}: {:+.1} %", r[1], error * 100.0);
+        errors.push(error);
+        if r[2] == "winter" {
+            hvac_model += v["weather"]["hvac_wh"].as_f64().expect("weather");
+            hvac_logged += r[7].parse::<f64>().expect("number");
+        }
+    }
+    assert_eq!(errors.len(), 10);
+    let mae = errors.iter().map(|e| e.abs()).sum::<f64>() / 10.0;
+    let bias = errors.iter().sum::<f64>() / 10.0;
+    let hvac = hvac_model / hvac_logged - 1.0;
+    println!(
+        "MAE {:.1} %, bias {:+.1} %, winter HVAC {:+.1} %",
+        mae * 100.0,
+        bias * 100.0,
+        hvac * 100.0
+    );
+    assert!(hvac.abs() <= 0.15, "winter HVAC {:+.1} %", hvac * 100.0);
+    assert!(mae <= 0.08, "MAE {:.1} %", mae * 100.0);
+    assert!(bias.abs() <= 0.04, "bias {:+.1} %", bias * 100.0);
+}

@@ -60,6 +60,8 @@ pub struct RunConfig {
     pub cooling_level: u8,
     /// Whose HVAC power counts when the data logged one (`--hvac`).
     pub hvac: HvacMode,
+    /// Cabin set-point of the climate model, °C (`--set-point-c`, default 21).
+    pub set_point_c: f64,
 }
 
 /// Where the HVAC (cabin heating and air conditioning) power comes from.
@@ -72,8 +74,6 @@ pub enum HvacMode {
     Logged,
     /// The model's HVAC power, whatever the data logged.
     Model,
-    /// Cabin set-point of the climate model, °C (`--set-point-c`, default 21).
-    pub set_point_c: f64,
 }
 
 impl RunConfig {
@@ -549,7 +549,10 @@ impl VehicleRun {
             Some(a) => {
                 let (base_w, hvac) = if on {
                     // Measured power (HvacMode::Logged) or manual levels override the model.
-                    (self.aux_base_w, self.logged_hvac_w.or_else(|| self.manual_hvac_w()))
+                    (
+                        self.aux_base_w,
+                        self.logged_hvac_w.or_else(|| self.manual_hvac_w()),
+                    )
                 } else {
                     (0.0, Some(0.0))
                 };
