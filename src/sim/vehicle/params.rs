@@ -248,8 +248,9 @@ impl BatteryParams {
     }
 }
 
+/// Every field has a default, so a vehicle file may give only some (e.g. `heat_pump = true`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct AuxParams {
     /// Always-on load while the car is on (electronics, lights, pumps), W.
     pub base_w: f64,
