@@ -121,8 +121,8 @@ fn svg(on: &[(f64, f64)], off: &[(f64, f64)], geotab: &[(f64, f64)]) -> String {
             ly + 4.0
         );
     };
-    line(&mut s, on, "#c0392b", "model, climate on", y(40.0));
-    line(&mut s, off, "#2471a3", "model, climate off", y(34.0));
+    line(&mut s, on, "#c0392b", "model, climate on", y(126.0));
+    line(&mut s, off, "#2471a3", "model, climate off", y(120.0));
     let marks = |s: &mut String, pts: &[(f64, f64)], colour: &str| {
         for &(c, v) in pts {
             let _ = writeln!(
@@ -145,9 +145,9 @@ fn svg(on: &[(f64, f64)], off: &[(f64, f64)], geotab: &[(f64, f64)]) -> String {
     }
     let _ = writeln!(
         s,
-        r#"<text x="{}" y="{}">range as % of 24 °C, climate off · ○ AAA 2019 (on: red, off: blue) · □ Geotab, its 21.5 °C on the model's</text>"#,
+        r#"<text x="{}" y="{}">% of the 24 °C range, climate off · ○ AAA 2019 · □ Geotab (scaled at 21.5 °C)</text>"#,
         l + 10.0,
-        y(46.0) + 4.0
+        y(114.0) + 4.0
     );
     s.push_str("</svg>\n");
     s

@@ -78,12 +78,17 @@ fn logged_hvac_power_replaces_the_model_and_model_mode_ignores_it() {
     // 1 km in 100 s (hand: 10 m/s · 100 s).
     assert!((logged["source"]["distance_km"].as_f64().unwrap() - 1.0).abs() < 1e-6);
 
-    // --hvac model with heating level 0: only the base load, 500 W · 100 s = 13.89 Wh (hand).
+    // --hvac model: the climate model (docs/weather.md) warms the cabin from the logged 4 °C at
+    // the i3's 5 kW HVAC rating for all 100 s (to 21 °C needs 17 K · 70 kJ/K ≈ 1.2 MJ, ≈ 4 min):
+    // (500 W + 5000 W) · 100 s = 152.78 Wh (hand).
     let model = replay_json(&log, &["--hvac", "model"]);
     let aux = model["vehicles"][0]["aux_wh"].as_f64().unwrap();
-    assert!((aux - I3_BASE_W * 100.0 / 3600.0).abs() < 0.01, "{aux}");
+    assert!(
+        (aux - (I3_BASE_W + 5000.0) * 100.0 / 3600.0).abs() < 0.01,
+        "{aux}"
+    );
     assert_eq!(model["source"]["hvac"], "model");
-    // …and the model's own heating level then counts: level 1 of the i3 = 1000 W.
+    // …and a heating level set by hand overrides the climate model: level 1 of the i3 = 1000 W.
     let model1 = replay_json(&log, &["--hvac", "model", "--heating", "1"]);
     let aux = model1["vehicles"][0]["aux_wh"].as_f64().unwrap();
     assert!(
