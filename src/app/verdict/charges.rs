@@ -90,6 +90,7 @@ mod tests {
                 dc_max_kw: 100.0,
                 ..ChargingParams::default()
             }),
+            acceptance: 1.0,
         };
         let stop = ChargeStop {
             lat_deg: None,
