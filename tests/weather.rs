@@ -115,7 +115,10 @@ fn cold_dc_charging_is_slower_than_warm_on_the_same_curve() {
         power_w: 11_000.0,
         kind: ChargerKind::Ac,
     };
-    assert_eq!(limits.battery_power_w(ac, 0.5), 11_000.0 * 0.9);
+    assert_eq!(
+        limits.battery_power_w(ac, 0.5),
+        11_000.0 * charging.efficiency
+    );
 }
 
 fn replay(extra: &[&str]) -> serde_json::Value {
