@@ -8,7 +8,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use crate::app::cycles::{CYCLE_PAYLOAD_KG, CycleWeather, builtin_cycle, run_cycle_in};
 use std::io::IsTerminal;
 
-use crate::app::headless::{HeadlessSinks, replay_file};
+use crate::app::headless::{HeadlessSinks, replay_file_with_dem};
 use crate::app::live::{LiveInput, LiveOptions, RecordArgs, TlsSetting, run_live};
 use crate::app::report;
 use crate::app::runtime::print_summary;
@@ -457,7 +457,8 @@ pub fn cmd_replay_headless(args: &ReplayArgs, out: &mut impl std::io::Write) -> 
             .map(|f| (f as &mut dyn std::io::Write, args.every)),
         trace: trace_file.as_mut().map(|f| f as &mut dyn std::io::Write),
     };
-    let (summary, _) = replay_file(&args.file, &cfg, setups, decoders, sinks)?;
+    let dem = args.sim.open_dem()?;
+    let (summary, _) = replay_file_with_dem(&args.file, &cfg, setups, decoders, dem, sinks)?;
     let text = match args.format {
         Format::Json => report::summary_json(&summary)?,
         Format::Table => report::summary_table(&summary),

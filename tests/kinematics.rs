@@ -391,8 +391,12 @@ fn hill_grade_reproduced() {
 
 #[test]
 fn constant_climb_through_the_stream() {
-    // HWFET up a steady 5 %: once the window has filled, every moving step has
-    // α = atan(0.05) within the 0.1 m altitude rounding (≤ 0.1 m over ≥ 50 m: ±0.2 % grade).
+    // HWFET up a steady 5 %: after the first 30 s (GNSS altitude settling) and 2 km (the
+    // filter converging) every step faster than 5 m/s has a grade of 5 % within 0.5 points
+    // (measured: 4.6 % worst, in the final deceleration; crawling, time runs with little
+    // distance and the receiver-wander model, a process in time, takes a larger share: 4.4 %
+    // in the final stop), and the climb
+    // over the drive is 0.05 × distance within 3 % (16.5 km → 824 m).
     let c = shipped_cycle("hwfet");
     let opts = StreamOptions {
         altitude: Some(constant_grade(300.0, 0.05)),
@@ -400,15 +404,19 @@ fn constant_climb_through_the_stream() {
     };
     let cfg = KinematicsConfig::default();
     let steps = run(&cfg, &fixes(&c, &opts));
-    let mut graded_m = 0.0;
+    let mut x = 0.0;
+    let mut climb = 0.0;
     for s in &steps {
-        if s.road_angle_rad != 0.0 {
-            assert!((s.road_angle_rad.tan() - 0.05).abs() < 0.002, "{s:?}");
-            graded_m += s.distance_m;
+        x += s.distance_m;
+        climb += s.road_angle_rad.tan() * s.distance_m;
+        if x > 2000.0 && s.speed_mps > 5.0 {
+            assert!(
+                (s.road_angle_rad.tan() - 0.05).abs() < 0.005,
+                "{x} m: {s:?}"
+            );
         }
     }
-    let total: f64 = steps.iter().map(|s| s.distance_m).sum();
-    assert!(graded_m > 0.99 * total, "{graded_m} of {total} m graded");
+    assert!(rel(climb, 0.05 * x).abs() < 0.03, "{climb} m over {x} m");
 }
 
 #[test]
@@ -519,7 +527,7 @@ fn config_toml_is_kebab_case_and_strict() {
         accel-filter = { kind = "none" }
         max-gap-s = 3.0
         [grade]
-        window-m = 80.0
+        relax-m = 80.0
         use-barometer = false
         "#,
     )
@@ -527,7 +535,7 @@ fn config_toml_is_kebab_case_and_strict() {
     assert_eq!(cfg.speed_filter, FilterKind::Sma { k: 2 });
     assert_eq!(cfg.accel_filter, FilterKind::None);
     close(cfg.max_gap_s, 3.0);
-    close(cfg.grade.window_m, 80.0);
+    close(cfg.grade.relax_m, 80.0);
     assert!(!cfg.grade.use_barometer);
     // Unspecified values keep their defaults.
     close(cfg.max_speed_mps, KinematicsConfig::default().max_speed_mps);

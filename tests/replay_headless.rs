@@ -112,7 +112,7 @@ fn snapshot_lines_and_trace() {
     let header = csv.lines().next().unwrap();
     assert_eq!(
         header,
-        "time_s,speed_kmh,accel_mps2,grade_pct,distance_m,v0_battery_kw,v0_soc_pct,v0_state,v1_battery_kw,v1_soc_pct,v1_state"
+        "time_s,speed_kmh,accel_mps2,grade_pct,distance_m,altitude_est_m,v0_battery_kw,v0_soc_pct,v0_state,v1_battery_kw,v1_soc_pct,v1_state"
     );
     // one row per step: 775 fixes, the first anchors, holes of more than 5 s are not steps
     let rows = csv.lines().count() - 1;

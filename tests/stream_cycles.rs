@@ -35,6 +35,11 @@ use evshadow::sim::kinematics::KinematicsConfig;
 
 /// Issue 3: the NMEA path reproduces the cycle within 3 %.
 const CYCLE_TOLERANCE: f64 = 0.03;
+/// With the ±6 % hills: 4 %. The altitude estimator (issue 11) smooths a GNSS altitude it must
+/// assume noisy, which rounds the hills' crests and dips a little (worst −3.9 %, WLTC, Renault
+/// Kangoo and ZOE); the 50 m window before it stayed within 3 % but turned σ 3 m of altitude
+/// noise into +14–20 % of energy (docs/kinematics.md).
+const HILL_TOLERANCE: f64 = 0.04;
 /// Issue 3: every other format gives the NMEA path's result within 1 %.
 const FORMAT_TOLERANCE: f64 = 0.01;
 
@@ -115,7 +120,7 @@ fn nmea_against_cycle(
         .collect()
 }
 
-fn check_cycle(cycle: &DriveCycle, vehicles: &[LoadedVehicle]) {
+fn check_cycle(cycle: &DriveCycle, vehicles: &[LoadedVehicle], tolerance: f64) {
     let rows = nmea_against_cycle(cycle, vehicles);
     let mut worst = ("", 0.0f64);
     for (name, want, got, d) in &rows {
@@ -137,7 +142,7 @@ fn check_cycle(cycle: &DriveCycle, vehicles: &[LoadedVehicle]) {
     );
     for (name, want, got, d) in &rows {
         assert!(
-            d.abs() <= CYCLE_TOLERANCE,
+            d.abs() <= tolerance,
             "{} {name}: cycle {want:.1} Wh/km, NMEA path {got:.1} Wh/km ({:+.2} %)",
             cycle.name,
             d * 100.0
@@ -149,7 +154,7 @@ fn check_cycle(cycle: &DriveCycle, vehicles: &[LoadedVehicle]) {
 fn every_vehicle_on_every_cycle_via_nmea() {
     let all = shipped_vehicles();
     for name in ["nedc", "wltc_class3b", "udds", "hwfet", "us06"] {
-        check_cycle(&shipped_cycle(name), &all);
+        check_cycle(&shipped_cycle(name), &all, CYCLE_TOLERANCE);
     }
 }
 
@@ -176,8 +181,8 @@ fn every_vehicle_up_and_down_via_gga_altitude() {
             rel(h, f) * 100.0
         );
     }
-    check_cycle(&hilly, &all);
-    check_cycle(&with_hills(&shipped_cycle("nedc")), &all);
+    check_cycle(&hilly, &all, HILL_TOLERANCE);
+    check_cycle(&with_hills(&shipped_cycle("nedc")), &all, HILL_TOLERANCE);
 }
 
 fn check_format(label: &str, frames: &[RawFrame], nmea: &RunSummary, vehicles: &[LoadedVehicle]) {

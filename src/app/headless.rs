@@ -8,6 +8,7 @@ use anyhow::Context;
 
 use super::pipeline::Pipeline;
 use crate::ingest::decode::Decoders;
+use crate::ingest::dem::Dem;
 use crate::ingest::source::file::open_input;
 use crate::sim::engine::{Engine, EngineConfig, RunSummary, VehicleSetup};
 use crate::sim::time::Timestamp;
@@ -30,8 +31,20 @@ pub fn replay_file(
     decoders: Decoders,
     sinks: HeadlessSinks<'_>,
 ) -> anyhow::Result<(RunSummary, Pipeline)> {
+    replay_file_with_dem(path, cfg, setups, decoders, None, sinks)
+}
+
+/// [`replay_file`] with terrain tiles (`--dem`).
+pub fn replay_file_with_dem(
+    path: &Path,
+    cfg: &EngineConfig,
+    setups: Vec<VehicleSetup>,
+    decoders: Decoders,
+    dem: Option<Dem>,
+    sinks: HeadlessSinks<'_>,
+) -> anyhow::Result<(RunSummary, Pipeline)> {
     let frames = open_input(path).with_context(|| format!("opening {}", path.display()))?;
-    let mut pipeline = Pipeline::new(decoders, Engine::new(cfg, setups));
+    let mut pipeline = Pipeline::new(decoders, Engine::new(cfg, setups)).with_dem(dem);
     let HeadlessSinks {
         mut snapshots,
         mut trace,
@@ -139,7 +152,10 @@ pub fn emit_due_snapshots(
 }
 
 fn write_trace_header(out: &mut dyn Write, p: &Pipeline) -> std::io::Result<()> {
-    write!(out, "time_s,speed_kmh,accel_mps2,grade_pct,distance_m")?;
+    write!(
+        out,
+        "time_s,speed_kmh,accel_mps2,grade_pct,distance_m,altitude_est_m"
+    )?;
     for i in 0..p.engine().vehicle_count() {
         write!(out, ",v{i}_battery_kw,v{i}_soc_pct,v{i}_state")?;
     }
@@ -154,13 +170,17 @@ fn write_trace_rows(out: &mut dyn Write, p: &Pipeline, written: u64) -> std::io:
     {
         write!(
             out,
-            "{:.3},{:.3},{:.4},{:.3},{:.2}",
+            "{:.3},{:.3},{:.4},{:.3},{:.2},",
             m.time.as_secs_f64(),
             m.speed_mps * 3.6,
             m.accel_mps2,
             m.road_angle_rad.tan() * 100.0,
             m.distance_m
         )?;
+        // Empty (not 0) before any altitude, as the dashboard prints n/a.
+        if let Some(h) = p.engine().kinematics().current().altitude_estimate_m {
+            write!(out, "{h:.2}")?;
+        }
         for run in p.engine().runs() {
             write!(
                 out,

@@ -166,7 +166,8 @@ pub async fn run_live(input: LiveInput, mut opts: LiveOptions) -> anyhow::Result
     let cfg = opts.sim.engine_config()?;
     let setups = opts.sim.setups()?;
     let probe_setup = setups.first().cloned();
-    let pipeline = Pipeline::new(Decoders::new(), Engine::new(&cfg, setups));
+    let pipeline =
+        Pipeline::new(Decoders::new(), Engine::new(&cfg, setups)).with_dem(opts.sim.open_dem()?);
     let cancel = opts.cancel.take().unwrap_or_default();
     let mut tasks: JoinSet<anyhow::Result<()>> = JoinSet::new();
     let (frame_tx, frame_rx) = mpsc::channel(FRAME_QUEUE);

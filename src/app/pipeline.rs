@@ -2,6 +2,7 @@
 
 use super::reorder::ReorderBuffer;
 use crate::ingest::decode::Decoders;
+use crate::ingest::dem::Dem;
 use crate::ingest::frame::{FrameKind, RawFrame};
 use crate::sim::engine::{Engine, EngineCommand, Input, RunSummary};
 use crate::sim::sample::Sample;
@@ -20,6 +21,8 @@ pub struct Pipeline {
     /// the wall clock onto data time through this pair (a phone's or a log's clock may be
     /// far from ours).
     last_arrival: Option<(Timestamp, Timestamp)>,
+    /// Terrain tiles (`--dem`): fixes with a position get the terrain elevation there.
+    dem: Option<Dem>,
 }
 
 impl Pipeline {
@@ -33,7 +36,20 @@ impl Pipeline {
             samples: Vec::with_capacity(16),
             frames: 0,
             last_arrival: None,
+            dem: None,
         }
+    }
+
+    /// Looks every fix's position up in these terrain tiles.
+    #[must_use]
+    pub fn with_dem(mut self, dem: Option<Dem>) -> Self {
+        self.dem = dem;
+        self
+    }
+
+    #[must_use]
+    pub fn dem(&self) -> Option<&Dem> {
+        self.dem.as_ref()
     }
 
     /// Decodes one frame and feeds its samples to the engine. Never fails: bad input is counted.
@@ -66,7 +82,12 @@ impl Pipeline {
     }
 
     fn feed(&mut self) {
-        for s in self.samples.drain(..) {
+        for mut s in self.samples.drain(..) {
+            if let (Some(dem), Sample::Fix(f)) = (self.dem.as_mut(), &mut s)
+                && let (Some(lat), Some(lon)) = (f.lat_deg, f.lon_deg)
+            {
+                f.terrain_elevation_m = dem.elevation_m(lat, lon);
+            }
             self.engine.handle(Input::Sample(s));
         }
     }

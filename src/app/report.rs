@@ -209,13 +209,14 @@ pub const SUMMARY_NAME_W: usize = 26;
 pub fn summary_table(s: &crate::sim::engine::RunSummary) -> String {
     let src = &s.source;
     let mut out = format!(
-        "drive: {:.1} km in {}, {} frames, {} fixes, {} rejected, {} gap(s)\n\n",
+        "drive: {:.1} km in {}, {} frames, {} fixes, {} rejected, {} gap(s)\n{}\n\n",
         src.distance_km,
         duration_text(src.duration_s),
         src.frames,
         src.fixes,
         src.rejected,
-        src.gaps
+        src.gaps,
+        altitude_text(src)
     );
     if src.ambient_temp_c.is_some() || src.hvac.is_some() {
         let mut parts = Vec::new();
@@ -312,6 +313,20 @@ pub fn summary_table(s: &crate::sim::engine::RunSummary) -> String {
         out.push('\n');
     }
     out
+}
+
+/// What the grade rested on, in one line.
+fn altitude_text(src: &crate::sim::engine::SourceSummary) -> String {
+    if src.altitude_source == "none" {
+        "altitude: none usable, every step taken as flat".to_owned()
+    } else {
+        format!(
+            "altitude: climb {:.0} m, descent {:.0} m (grade from {})",
+            src.climb_m,
+            src.descent_m,
+            src.altitude_source.replace('_', " ")
+        )
+    }
 }
 
 /// `2 h 57 min`, `12 min 5 s`, `42 s`.

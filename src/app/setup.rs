@@ -78,6 +78,10 @@ pub struct SimOptions {
     /// `payload_kg = { from = 75, to = 475, step = 100 }`), combined with --sweep.
     #[arg(long = "sweep-file", value_name = "FILE")]
     pub sweep_file: Option<PathBuf>,
+    /// Folder of SRTM `.hgt` terrain tiles (1″ or 3″, e.g. N46E007.hgt): where they cover the
+    /// drive, grade comes from terrain elevation instead of GNSS altitude.
+    #[arg(long, value_name = "DIR")]
+    pub dem: Option<PathBuf>,
     /// Run config (TOML: [state], [[charger]], [charge-policy], [kinematics]); default:
     /// `$XDG_CONFIG_HOME/evshadow/config.toml` when it exists.
     #[arg(long, env = "EVSHADOW_CONFIG", hide_env_values = true)]
@@ -99,6 +103,7 @@ impl Default for SimOptions {
             chargers: Vec::new(),
             charge_policy: None,
             heating: 0,
+            dem: None,
             config: None,
             loaded_config: std::sync::OnceLock::new(),
             cooling: 0,
@@ -120,6 +125,15 @@ pub enum HvacChoice {
 }
 
 impl SimOptions {
+    /// The terrain tiles of `--dem`, if given (an unreadable or empty folder is an error).
+    pub fn open_dem(&self) -> anyhow::Result<Option<crate::ingest::dem::Dem>> {
+        self.dem
+            .as_deref()
+            .map(crate::ingest::dem::Dem::open)
+            .transpose()
+            .map_err(anyhow::Error::from)
+    }
+
     /// The vehicle files named by `--vehicle` and `--vehicles DIR` (empty: none named).
     pub fn vehicle_paths(&self) -> anyhow::Result<Vec<PathBuf>> {
         named_vehicle_paths(&self.vehicles, self.vehicles_dir.as_deref())

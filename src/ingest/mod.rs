@@ -2,6 +2,7 @@
 //! and the recorder.
 
 pub mod decode;
+pub mod dem;
 pub mod frame;
 pub mod record;
 pub mod source;

@@ -129,6 +129,12 @@ pub struct SourceSummary {
     pub sources_evicted: u64,
     /// Fixes far from the clock that no later fixes confirmed (a wrong date), not used.
     pub clock_outliers: u64,
+    /// Σ positive / negative altitude change of the steps (what the grade work rests on), m.
+    pub climb_m: f64,
+    pub descent_m: f64,
+    /// What the grade rested on: `gnss`, `barometer`, `terrain`, `drive_log`, or `none`
+    /// (no usable altitude: every step flat).
+    pub altitude_source: &'static str,
     /// Mean of the logged ambient temperatures (°C); absent when the data has none.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ambient_temp_c: Option<f64>,
@@ -290,6 +296,12 @@ impl Engine {
     #[must_use]
     pub fn vehicle_count(&self) -> usize {
         self.runs.len()
+    }
+
+    /// The kinematics stage (altitude estimate, counters).
+    #[must_use]
+    pub fn kinematics(&self) -> &Kinematics {
+        &self.kinematics
     }
 
     /// Motion steps taken so far, and the last one (for per-step traces).
@@ -598,6 +610,9 @@ impl Engine {
                 gaps: self.health.gaps,
                 sources_evicted: self.health.sources_evicted,
                 clock_outliers: self.health.clock_outliers,
+                climb_m: self.kinematics.stats().climb_m,
+                descent_m: self.kinematics.stats().descent_m,
+                altitude_source: self.kinematics.stats().graded_by.main_source(),
                 ambient_temp_c: (self.ambient.1 > 0)
                     .then(|| self.ambient.0 / self.ambient.1 as f64),
                 hvac: self.hvac_logged.then(|| {

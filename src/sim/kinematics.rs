@@ -24,30 +24,28 @@
 //! (harmless) and the smoothing of speed peaks. `tests/kinematics.rs` measures both.
 //!
 //! # Grade
-//! See [`grade`]: least-squares slope of altitude over ≥ `window_m` of raw travelled distance
-//! (raw, so it stays aligned in time with the altitude samples), barometric altitude preferred.
-//! `road_angle_rad = atan(grade)`: Doppler speed over ground is *horizontal*, so the travelled
+//! See [`altitude`]: a Kalman filter of road altitude and grade over the travelled distance of
+//! the steps, fed with every trusted altitude sample (GNSS with its σ from accuracy/VDOP/HDOP,
+//! barometer, terrain elevation) and predicting through fixes without one; the step grade is
+//! the slope of its energy-consistent altitude, so Σ grade·distance = its altitude change.
+//! GNSS altitude is not trusted without a 3D fix, with few satellites or a large DOP, or for
+//! `settle_s` after a start or an untrusted fix (a receiver converging). `road_angle_rad = atan(grade)`: Doppler speed over ground is *horizontal*, so the travelled
 //! distance is the run and `Δh/Δx` the tangent. The paper's `asin(Δh/Δx)` assumes Δx along the
 //! slope; the two differ by < 0.4 % in sin α up to 10 % grade (3 % at 25 %), and `atan` is
 //! defined for every input.
 
+mod altitude;
 mod config;
-mod grade;
+mod trust;
 
 use serde::{Deserialize, Serialize};
 
-pub use config::{
-    DEFAULT_ACCEL_FILTER, DEFAULT_ALTITUDE_JUMP_TOLERANCE_M, DEFAULT_BARO_MAX_AGE_S,
-    DEFAULT_GRADE_MAX_AGE_S, DEFAULT_GRADE_MIN_POINTS, DEFAULT_GRADE_WINDOW_M,
-    DEFAULT_MAX_ACCEL_MPS2, DEFAULT_MAX_BRIDGE_S, DEFAULT_MAX_GAP_S, DEFAULT_MAX_GRADE,
-    DEFAULT_MAX_HDOP, DEFAULT_MAX_SPEED_MPS, DEFAULT_MAX_VERTICAL_ACCURACY_M,
-    DEFAULT_MAX_VERTICAL_SPEED_MPS, DEFAULT_SPEED_FILTER, DEFAULT_STANDSTILL_SPEED_MPS,
-    GradeConfig, KinematicsConfig, KinematicsConfigError, MIN_BRIDGE_SPEED_MPS, PAPER_ACCEL_FILTER,
-    PAPER_SPEED_FILTER,
+pub use altitude::{
+    AltitudeEstimator, AltitudeObs, AltitudeSource, GradeStep, OUTLIERS_BEFORE_REANCHOR,
+    ObsOutcome, STANDARD_PRESSURE_PA, StepResult, pressure_altitude_m,
 };
-pub use grade::{AltitudeSource, STANDARD_PRESSURE_PA, pressure_altitude_m};
+pub use config::*;
 
-use self::grade::{GradeEstimator, PointOutcome};
 use super::filter::Filter;
 use super::motion::MotionInput;
 use super::sample::{AltitudeDatum, FixQuality, GpsFix, PressureSample, Sample};
@@ -224,6 +222,47 @@ pub struct KinematicsStats {
     pub distance_m: f64,
     /// Σ step dt, s.
     pub driving_time_s: f64,
+    /// Σ of the positive / negative altitude changes of the steps (grade × distance), m.
+    pub climb_m: f64,
+    pub descent_m: f64,
+    /// Distance driven with a known grade, by the source of the latest altitude sample, m.
+    pub graded_by: GradedDistances,
+}
+
+/// Distance with a known grade per altitude source, m.
+#[derive(Copy, Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct GradedDistances {
+    pub gnss_m: f64,
+    pub barometer_m: f64,
+    pub terrain_m: f64,
+    pub drive_log_m: f64,
+}
+
+impl GradedDistances {
+    fn add(&mut self, source: AltitudeSource, m: f64) {
+        *match source {
+            AltitudeSource::Gnss(_) => &mut self.gnss_m,
+            AltitudeSource::Barometer => &mut self.barometer_m,
+            AltitudeSource::Terrain => &mut self.terrain_m,
+            AltitudeSource::DriveLog => &mut self.drive_log_m,
+        } += m;
+    }
+
+    /// What the grade of a drive rested on: the source with the most graded distance, or
+    /// `"none"` (every step flat).
+    #[must_use]
+    pub fn main_source(&self) -> &'static str {
+        [
+            (self.terrain_m, AltitudeSource::Terrain),
+            (self.barometer_m, AltitudeSource::Barometer),
+            (self.gnss_m, AltitudeSource::Gnss(None)),
+            (self.drive_log_m, AltitudeSource::DriveLog),
+        ]
+        .iter()
+        .filter(|(m, _)| *m > 0.0)
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .map_or("none", |(_, s)| s.label())
+    }
 }
 
 /// The latest motion, for the dashboard. `None` when not known (not 0).
@@ -241,6 +280,8 @@ pub struct MotionNow {
     /// Latest GNSS altitude as reported, with its datum.
     pub altitude_m: Option<f64>,
     pub altitude_datum: Option<AltitudeDatum>,
+    /// The estimator's (energy-consistent) road altitude, m; `None` before any altitude.
+    pub altitude_estimate_m: Option<f64>,
 }
 
 #[derive(Copy, Clone, Debug)]
@@ -280,13 +321,15 @@ pub struct Kinematics {
     cfg: KinematicsConfig,
     speed_filter: Filter,
     accel_filter: Filter,
-    grade: GradeEstimator,
+    altitude: AltitudeEstimator,
+    /// Since when GNSS altitude has been trusted without a break (`None`: not now).
+    trusted_since: Option<Timestamp>,
+    /// Σ step distance since the start: the altitude estimator's axis, m.
+    step_x_m: f64,
     prev: Option<Prev>,
     /// Last usable position, for speed from positions.
     position: Option<Position>,
     baro: Baro,
-    /// Raw travelled distance since the last reset (grade window axis), m.
-    raw_distance_m: f64,
     accel_rejects: u32,
     stats: KinematicsStats,
     now: MotionNow,
@@ -299,11 +342,12 @@ impl Kinematics {
             cfg: cfg.clone(),
             speed_filter: Filter::new(cfg.speed_filter),
             accel_filter: Filter::new(cfg.accel_filter),
-            grade: GradeEstimator::new(&cfg.grade),
+            altitude: AltitudeEstimator::new(&cfg.grade),
+            trusted_since: None,
+            step_x_m: 0.0,
             prev: None,
             position: None,
             baro: Baro::default(),
-            raw_distance_m: 0.0,
             accel_rejects: 0,
             stats: KinematicsStats::default(),
             now: MotionNow::default(),
@@ -320,15 +364,16 @@ impl Kinematics {
         self.now
     }
 
-    /// Forgets all motion history (filters, windows, positions); counters stay.
+    /// Forgets the motion history (filters, positions); counters stay. The altitude estimate
+    /// stays too: the road after a hole continues the road before it (its error model grows
+    /// with the hole's time), but GNSS altitude has to settle again.
     pub fn reset(&mut self) {
         self.speed_filter.reset();
         self.accel_filter.reset();
-        self.grade.reset();
+        self.trusted_since = None;
         self.prev = None;
         self.position = None;
         self.baro = Baro::default();
-        self.raw_distance_m = 0.0;
         self.accel_rejects = 0;
     }
 
@@ -388,7 +433,8 @@ impl Kinematics {
         if let Some(prev) = self.prev
             && fix.time.seconds_since(prev.time) > self.cfg.max_gap_s
         {
-            if let Some(step) = self.bridge(prev, fix) {
+            if let Some(mut step) = self.bridge(prev, fix) {
+                step.road_angle_rad = self.step_grade(step.time, step.distance_m, &[]).atan();
                 self.stats.bridged += 1;
                 self.stats.bridged_s += step.dt_s;
                 self.stats.steps += 1;
@@ -435,7 +481,8 @@ impl Kinematics {
     }
 
     /// A step across a short hole the car moved through: straight-line distance between the
-    /// last position before and the fix after, at constant speed, on the flat. `None` when the
+    /// last position before and the fix after, at constant speed (the grade is the altitude
+    /// estimate's, set by the caller). `None` when the
     /// hole is too long, a position is missing, or the car did not move.
     fn bridge(&self, prev: Prev, fix: &GpsFix) -> Option<MotionInput> {
         let dt_s = fix.time.seconds_since(prev.time);
@@ -472,6 +519,8 @@ impl Kinematics {
             fix.hdop,
             fix.horizontal_accuracy_m,
             fix.vertical_accuracy_m,
+            fix.vdop,
+            fix.terrain_elevation_m,
         ]
         .iter()
         .all(|v| v.is_none_or(f64::is_finite));
@@ -562,78 +611,132 @@ impl Kinematics {
             self.now.altitude_m = fix.altitude_m;
             self.now.altitude_datum = fix.altitude_datum;
         }
+        let obs = self.altitude_obs(fix, raw_mps);
         let Some(prev) = prev else {
             // First fix after a start or a gap: it anchors the traces.
-            self.offer_altitude(fix, raw_mps);
+            let r = self.altitude.step(self.step_x_m, t, &obs);
+            self.count_outliers(t, r.outliers, out);
+            self.now.altitude_estimate_m = self.altitude.altitude_m();
             self.now.accel_mps2 = None;
             self.now.grade_pct = None;
             self.now.grade_source = None;
             return;
         };
         let dt_s = t.seconds_since(prev.time);
-        self.raw_distance_m += 0.5 * (prev.raw_mps + raw_mps) * dt_s;
-        let (grade, jump) = self.offer_altitude(fix, raw_mps);
-        if jump {
-            out.rejection = Some(self.reject(t, RejectReason::AltitudeJump));
-        }
         let speed_mps = 0.5 * (prev.filtered_mps + u);
         let accel_mps2 = (u - prev.filtered_mps) / dt_s;
+        let distance_m = speed_mps * dt_s;
+        self.step_x_m += distance_m;
+        let r = self.altitude.step(self.step_x_m, t, &obs);
+        self.count_outliers(t, r.outliers, out);
+        let grade = self.book_grade(r.grade, distance_m);
         let step = MotionInput {
             time: t,
             dt_s,
             speed_mps,
             accel_mps2,
-            road_angle_rad: grade.unwrap_or(0.0).atan(),
-            distance_m: speed_mps * dt_s,
+            road_angle_rad: r.grade.grade.atan(),
+            distance_m,
         };
         self.stats.steps += 1;
         self.stats.speed_from_position += u64::from(from_position);
-        self.stats.graded_steps += u64::from(grade.is_some());
         self.stats.distance_m += step.distance_m;
         self.stats.driving_time_s += dt_s;
         self.now.accel_mps2 = Some(accel_mps2);
         self.now.grade_pct = grade.map(|g| g * 100.0);
-        self.now.grade_source = grade.and(self.grade.source());
+        self.now.grade_source = grade.and(self.altitude.source());
         out.step = Some(step);
     }
 
-    /// Offers the fix's altitude (barometric if fresh, else GNSS) to the grade window.
-    /// Returns the grade to use for this step (`None` = flat by default) and whether the
-    /// altitude was rejected as a jump.
-    fn offer_altitude(&mut self, fix: &GpsFix, raw_mps: f64) -> (Option<f64>, bool) {
+    fn count_outliers(&mut self, t: Timestamp, outliers: u32, out: &mut KinematicsOutput) {
+        for _ in 0..outliers {
+            out.rejection = Some(self.reject(t, RejectReason::AltitudeJump));
+        }
+    }
+
+    /// Books a step's grade in the counters; returns it when known.
+    fn book_grade(&mut self, g: GradeStep, distance_m: f64) -> Option<f64> {
+        let dh_m = g.grade * distance_m;
+        self.stats.climb_m += dh_m.max(0.0);
+        self.stats.descent_m += (-dh_m).max(0.0);
+        self.now.altitude_estimate_m = self.altitude.altitude_m();
+        if !g.known {
+            return None;
+        }
+        self.stats.graded_steps += 1;
+        if let Some(src) = self.altitude.source() {
+            self.stats.graded_by.add(src, distance_m);
+        }
+        Some(g.grade)
+    }
+
+    /// The grade of a step without altitude samples (a bridged hole).
+    fn step_grade(&mut self, t: Timestamp, distance_m: f64, obs: &[AltitudeObs]) -> f64 {
+        self.step_x_m += distance_m;
+        let r = self.altitude.step(self.step_x_m, t, obs);
+        self.book_grade(r.grade, distance_m);
+        r.grade.grade
+    }
+
+    /// The altitude samples a fix brings: barometric (if fresh), and terrain elevation (if the
+    /// pipeline looked one up) else GNSS altitude (if trusted and settled). None standing: a
+    /// parked car's samples all sit at one point of the road, and their errors are correlated.
+    fn altitude_obs(&mut self, fix: &GpsFix, raw_mps: f64) -> Vec<AltitudeObs> {
         let t = fix.time;
         let g = &self.cfg.grade;
+        let mut obs = Vec::new();
         let baro_fresh = g.use_barometer
             && self
                 .baro
                 .last_time
                 .is_some_and(|bt| t.seconds_since(bt).abs() <= g.baro_max_age_s);
-        let altitude = if baro_fresh {
-            let p = if self.baro.count > 0 {
-                self.baro.sum_pa / f64::from(self.baro.count)
-            } else {
-                self.baro.last_pa
-            };
-            Some((AltitudeSource::Barometer, pressure_altitude_m(p)))
+        let baro_pa = if self.baro.count > 0 {
+            self.baro.sum_pa / f64::from(self.baro.count)
         } else {
-            fix.altitude_m
-                .map(|h| (AltitudeSource::Gnss(fix.altitude_datum), h))
+            self.baro.last_pa
         };
         self.baro.sum_pa = 0.0;
         self.baro.count = 0;
-
-        let good_fix = fix.quality.is_none_or(FixQuality::is_good)
-            && fix.hdop.is_none_or(|h| h <= g.max_hdop)
-            && (baro_fresh
-                || fix
-                    .vertical_accuracy_m
-                    .is_none_or(|v| v <= g.max_vertical_accuracy_m));
+        // Settling is judged on every fix with an altitude, moving or not.
+        let gnss_sigma = fix.altitude_m.map(|_| trust::gnss_sigma_m(fix, g));
+        match gnss_sigma {
+            Some(Ok(_)) => {
+                self.trusted_since.get_or_insert(t);
+            }
+            Some(Err(_)) => self.trusted_since = None,
+            None => {}
+        }
         let moving = raw_mps >= self.cfg.standstill_speed_mps;
-        let Some((source, h_m)) = altitude.filter(|_| g.enabled && good_fix && moving) else {
-            return (None, false);
-        };
-        let outcome = self.grade.push(t, self.raw_distance_m, source, h_m);
-        (self.grade.grade(), outcome == PointOutcome::Jump)
+        if !(g.enabled && moving) {
+            return obs;
+        }
+        if baro_fresh {
+            obs.push(AltitudeObs {
+                altitude_m: pressure_altitude_m(baro_pa),
+                sigma_m: g.barometer_sigma_m,
+                source: AltitudeSource::Barometer,
+            });
+        }
+        if let Some(h) = fix
+            .terrain_elevation_m
+            .filter(|_| trust::position_ok(fix, g))
+        {
+            obs.push(AltitudeObs {
+                altitude_m: h,
+                sigma_m: g.terrain_sigma_m,
+                source: AltitudeSource::Terrain,
+            });
+        } else if let (Some(h), Some(Ok(sigma_m)), Some(since)) =
+            (fix.altitude_m, gnss_sigma, self.trusted_since)
+            && t.seconds_since(since) >= g.settle_s
+        {
+            obs.push(AltitudeObs {
+                altitude_m: h,
+                sigma_m,
+                source: AltitudeSource::Gnss(fix.altitude_datum),
+            });
+        }
+        obs
     }
 }
 

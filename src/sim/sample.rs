@@ -59,7 +59,15 @@ pub struct GpsFix {
     pub hdop: Option<f64>,
     /// Horizontal accuracy radius (phones), metres.
     pub horizontal_accuracy_m: Option<f64>,
+    /// Vertical accuracy (1σ), metres: phones' `verticalAccuracy`, gpsd `epv` halved.
     pub vertical_accuracy_m: Option<f64>,
+    /// Vertical dilution of precision (NMEA GSA).
+    #[serde(default)]
+    pub vdop: Option<f64>,
+    /// Terrain elevation at the position from a digital elevation model (`--dem`), metres
+    /// above mean sea level; filled in by the pipeline, never by a decoder.
+    #[serde(default)]
+    pub terrain_elevation_m: Option<f64>,
 }
 
 /// Barometric pressure (phones); relative altitude is better from this than from GNSS.

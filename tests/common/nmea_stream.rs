@@ -246,6 +246,8 @@ impl Epoch {
             hdop: Some(0.9),
             horizontal_accuracy_m: None,
             vertical_accuracy_m: None,
+            vdop: None,
+            terrain_elevation_m: None,
         }
     }
 }

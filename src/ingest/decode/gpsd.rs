@@ -5,7 +5,8 @@
 //! (preferred, MSL) else `altHAE` (ellipsoid) else the deprecated `alt` (gpsd writes MSL there,
 //! `test/daemon/nl2008u.log.chk`), `speed` m/s, `track`, `mode` (1 no fix, 2 2D, 3 3D),
 //! `status` (2 DGPS, 3 RTK fixed, 4 RTK float, 5/6 dead reckoning). `eph`/`epv` are 95 %
-//! estimates, not the 68 % radius phones report, so they are not mapped to accuracies.
+//! estimates, not the 68 % radius phones report: `epv / 2` (≈ 1σ of a normal error) becomes
+//! the vertical accuracy the altitude estimator weighs; `eph` is not used.
 //! gpsd sends several TPV per epoch; the same time twice is dropped as a duplicate.
 
 use serde::Deserialize;
@@ -31,6 +32,8 @@ struct Tpv {
     alt: Option<f64>,
     speed: Option<f64>,
     track: Option<f64>,
+    /// Estimated vertical error, m (95 %).
+    epv: Option<f64>,
 }
 
 #[derive(Deserialize)]
@@ -137,7 +140,9 @@ pub(crate) fn decode(
                 satellites_used: None,
                 hdop: None,
                 horizontal_accuracy_m: None,
-                vertical_accuracy_m: None,
+                vertical_accuracy_m: m.epv.filter(|e| e.is_finite() && *e > 0.0).map(|e| e / 2.0),
+                vdop: None,
+                terrain_elevation_m: None,
             }));
         }
         "SKY" => {

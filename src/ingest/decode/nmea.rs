@@ -74,6 +74,7 @@ struct Epoch {
     gsa_fix: Option<u8>,
     gsa_pdop: Option<f64>,
     gsa_hdop: Option<f64>,
+    gsa_vdop: Option<f64>,
     /// Satellites in view per talker (max over signal groups of one constellation).
     gsv: [([u8; 2], u32); 8],
     gsv_len: usize,
@@ -579,7 +580,7 @@ impl NmeaState {
                 let d: GsaData = parse_gsa(ns).map_err(|_| RejectReason::Malformed)?;
                 let pdop = finite(d.pdop)?;
                 let hdop = finite(d.hdop)?;
-                finite(d.vdop)?;
+                let vdop = finite(d.vdop)?;
                 let e = self.epoch_for(None, out);
                 e.gsa_seen = true;
                 e.gsa_used += d.fix_sats_prn.len() as u32;
@@ -591,6 +592,7 @@ impl NmeaState {
                 e.gsa_fix = Some(e.gsa_fix.map_or(fix, |f| f.max(fix)));
                 e.gsa_pdop = e.gsa_pdop.or(pdop);
                 e.gsa_hdop = e.gsa_hdop.or(hdop);
+                e.gsa_vdop = e.gsa_vdop.or(vdop);
             }
             SentenceType::GSV => {
                 let d = parse_gsv(ns).map_err(|_| RejectReason::Malformed)?;
@@ -719,6 +721,8 @@ impl Epoch {
             hdop: fixpart.and_then(|g| g.hdop).or(self.gsa_hdop),
             horizontal_accuracy_m: None,
             vertical_accuracy_m: None,
+            vdop: self.gsa_vdop,
+            terrain_elevation_m: None,
         }
     }
 

@@ -103,5 +103,7 @@ pub(crate) fn decode(v: &Value, ctx: &mut Ctx<'_>, out: &mut Vec<Sample>) {
         hdop,
         horizontal_accuracy_m: positive(check_finite(m.hacc_m).ok().flatten()),
         vertical_accuracy_m: positive(check_finite(m.vacc_m).ok().flatten()),
+        vdop: None,
+        terrain_elevation_m: None,
     }));
 }

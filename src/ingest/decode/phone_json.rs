@@ -144,6 +144,8 @@ pub(crate) fn decode_android_gps(
         hdop: None,
         horizontal_accuracy_m: positive(m.accuracy),
         vertical_accuracy_m: positive(m.vertical_accuracy),
+        vdop: None,
+        terrain_elevation_m: None,
     }));
 }
 
@@ -334,5 +336,7 @@ fn location(values: &Value, time: Timestamp, ctx: &mut Ctx<'_>) -> Option<Sample
         hdop: None,
         horizontal_accuracy_m: positive(l.horizontal_accuracy),
         vertical_accuracy_m: positive(l.vertical_accuracy),
+        vdop: None,
+        terrain_elevation_m: None,
     }))
 }

@@ -49,26 +49,48 @@ pub const DEFAULT_MAX_ACCEL_MPS2: f64 = 12.0;
 /// Below this raw speed the car counts as standing (no grade, no altitude points). GNSS
 /// Doppler noise at rest is 0.1–0.3 m/s.
 pub const DEFAULT_STANDSTILL_SPEED_MPS: f64 = 0.5;
-/// Grade is the least-squares slope of altitude over at least this much travel: one-second
-/// differences of GNSS altitude (±1 m noise) over 10–30 m would give ±5–10 % grade noise.
-pub const DEFAULT_GRADE_WINDOW_M: f64 = 50.0;
-/// …and over at least this many altitude points, so the slope is a fit, not one difference.
-pub const DEFAULT_GRADE_MIN_POINTS: usize = 4;
-/// Altitude points older than this are dropped (GNSS altitude wanders over minutes). 60 s
-/// keeps the window across a usual traffic-light stop (at 30 s the NEDC on a ±5 % hill lost
-/// 50 m of grade after every idle: −2.0 % energy against −1.2 %); below ≈ 50 m / 60 s ≈
-/// 3 km/h no grade is estimated.
-pub const DEFAULT_GRADE_MAX_AGE_S: f64 = 60.0;
-/// ±25 %: steeper than nearly every public road (MODEL.md).
-pub const DEFAULT_MAX_GRADE: f64 = 0.25;
-/// An altitude change implying more than 10 m/s vertically (36 km/h straight up) is a jump.
-pub const DEFAULT_MAX_VERTICAL_SPEED_MPS: f64 = 10.0;
-/// An altitude change beyond `max_grade · Δx` plus this noise allowance is a jump too.
-pub const DEFAULT_ALTITUDE_JUMP_TOLERANCE_M: f64 = 5.0;
+/// Sustained road grades: ±15 % (mountain passes reach 10–12 %, short ramps more; a sustained
+/// grade beyond 15 % is a receiver artefact). The estimate and every step are clamped here.
+pub const DEFAULT_MAX_GRADE: f64 = 0.15;
+/// Prior spread of road grade (1σ). Grades of public roads: typically within ±5 %; chosen by
+/// the sweep in `docs/kinematics.md` (`examples/altitude_figures.rs`).
+pub const DEFAULT_GRADE_SIGMA: f64 = 0.04;
+/// Grade correlation length, m: a grade persists over about this distance (roads change grade
+/// over hundreds of metres); without altitude the estimate relaxes to 0 over it.
+pub const DEFAULT_GRADE_CORRELATION_M: f64 = 1000.0;
+/// GNSS altitude error wander (1σ) and its time constant (receivers wander ±10–50 m over
+/// minutes). Larger values absorb more slow wander but also more of real hills: 20 m / 300 s
+/// lost 7 % of the ±6 % hills' energy, 5 m let σ 3 m + drift cost 5.6 %; 10 m / 900 s keeps
+/// both within 5 % (sweep in `docs/kinematics.md`).
+pub const DEFAULT_GNSS_BIAS_SIGMA_M: f64 = 10.0;
+pub const DEFAULT_GNSS_BIAS_TIME_S: f64 = 900.0;
+/// Barometer drift, m²/s: weather moves pressure by up to ≈ 1 hPa/h (≈ 8 m/h); a random walk of
+/// (8 m)² per hour.
+pub const DEFAULT_BARO_DRIFT_M2_PER_S: f64 = 64.0 / 3600.0;
+/// Distance over which the output altitude catches up with the filter's altitude (see
+/// `altitude`): corrections are spread over this much road.
+pub const DEFAULT_RELAX_M: f64 = 300.0;
+/// Innovation gate, standard deviations.
+pub const DEFAULT_GATE_SIGMA: f64 = 4.0;
 /// HDOP above 5 is a "moderate/fair" fix at best: its altitude is not used for grade.
 pub const DEFAULT_MAX_HDOP: f64 = 5.0;
-/// Phones report a vertical accuracy; beyond 20 m the altitude is not used for grade.
+/// Fewer than 5 satellites: a 3D fix without redundancy (a receiver starting up: the cold-start
+/// drive of issue 11 begins with 4 satellites, HDOP 24, altitude −704 m).
+pub const DEFAULT_MIN_SATELLITES: u32 = 5;
+/// An altitude σ above 20 m (phones: `verticalAccuracy`) is not used.
 pub const DEFAULT_MAX_VERTICAL_ACCURACY_M: f64 = 20.0;
+/// After a start, a gap or an untrusted fix, GNSS altitude is not used for this long: a
+/// receiver's vertical solution converges after its horizontal one.
+pub const DEFAULT_SETTLE_S: f64 = 30.0;
+/// User equivalent range error (1σ), m: vertical σ = UERE · VDOP (or 1.6 · HDOP without a
+/// VDOP, the usual VDOP/HDOP ratio of a sky-limited car antenna).
+pub const DEFAULT_UERE_M: f64 = 4.0;
+/// σ of a barometric altitude sample (relative), m: phone barometers resolve ≈ 0.1 hPa.
+pub const DEFAULT_BAROMETER_SIGMA_M: f64 = 1.0;
+/// σ of a DEM elevation at a road position, m (SRTM: ≈ 5 m relative on roads).
+pub const DEFAULT_TERRAIN_SIGMA_M: f64 = 5.0;
+/// σ of a GNSS altitude that comes with no uncertainty at all, m.
+pub const DEFAULT_GNSS_SIGMA_M: f64 = 10.0;
 /// A pressure sample older than this at a fix is stale; grade falls back to GNSS altitude.
 pub const DEFAULT_BARO_MAX_AGE_S: f64 = 5.0;
 
@@ -107,22 +129,31 @@ impl Default for KinematicsConfig {
     }
 }
 
+/// Altitude estimator settings (`[filter.grade]`); see `altitude` for the model.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields, rename_all = "kebab-case")]
 pub struct GradeConfig {
     /// `false` ignores altitude: every step is flat.
     pub enabled: bool,
-    /// Prefer barometric altitude (pressure samples) over GNSS altitude when fresh.
+    /// Fuse barometric altitude (pressure samples) when fresh.
     pub use_barometer: bool,
-    pub window_m: f64,
-    pub min_points: usize,
-    pub max_age_s: f64,
-    /// Clamp, as a fraction (0.25 = 25 %).
+    /// Clamp, as a fraction (0.15 = 15 %).
     pub max_grade: f64,
-    pub max_vertical_speed_mps: f64,
-    pub altitude_jump_tolerance_m: f64,
+    pub grade_sigma: f64,
+    pub grade_correlation_m: f64,
+    pub gnss_bias_sigma_m: f64,
+    pub gnss_bias_time_s: f64,
+    pub baro_drift_m2_per_s: f64,
+    pub relax_m: f64,
+    pub gate_sigma: f64,
     pub max_hdop: f64,
+    pub min_satellites: u32,
     pub max_vertical_accuracy_m: f64,
+    pub settle_s: f64,
+    pub uere_m: f64,
+    pub barometer_sigma_m: f64,
+    pub terrain_sigma_m: f64,
+    pub gnss_sigma_m: f64,
     pub baro_max_age_s: f64,
 }
 
@@ -131,14 +162,22 @@ impl Default for GradeConfig {
         GradeConfig {
             enabled: true,
             use_barometer: true,
-            window_m: DEFAULT_GRADE_WINDOW_M,
-            min_points: DEFAULT_GRADE_MIN_POINTS,
-            max_age_s: DEFAULT_GRADE_MAX_AGE_S,
             max_grade: DEFAULT_MAX_GRADE,
-            max_vertical_speed_mps: DEFAULT_MAX_VERTICAL_SPEED_MPS,
-            altitude_jump_tolerance_m: DEFAULT_ALTITUDE_JUMP_TOLERANCE_M,
+            grade_sigma: DEFAULT_GRADE_SIGMA,
+            grade_correlation_m: DEFAULT_GRADE_CORRELATION_M,
+            gnss_bias_sigma_m: DEFAULT_GNSS_BIAS_SIGMA_M,
+            gnss_bias_time_s: DEFAULT_GNSS_BIAS_TIME_S,
+            baro_drift_m2_per_s: DEFAULT_BARO_DRIFT_M2_PER_S,
+            relax_m: DEFAULT_RELAX_M,
+            gate_sigma: DEFAULT_GATE_SIGMA,
             max_hdop: DEFAULT_MAX_HDOP,
+            min_satellites: DEFAULT_MIN_SATELLITES,
             max_vertical_accuracy_m: DEFAULT_MAX_VERTICAL_ACCURACY_M,
+            settle_s: DEFAULT_SETTLE_S,
+            uere_m: DEFAULT_UERE_M,
+            barometer_sigma_m: DEFAULT_BAROMETER_SIGMA_M,
+            terrain_sigma_m: DEFAULT_TERRAIN_SIGMA_M,
+            gnss_sigma_m: DEFAULT_GNSS_SIGMA_M,
             baro_max_age_s: DEFAULT_BARO_MAX_AGE_S,
         }
     }
@@ -153,8 +192,6 @@ pub enum KinematicsConfigError {
     },
     #[error("{name} must be a positive number, found {value}")]
     NotPositive { name: &'static str, value: f64 },
-    #[error("grade.min-points must be ≥ 2, found {0}")]
-    TooFewPoints(usize),
     #[error("grade.max-grade must be in (0, 1], found {0}")]
     BadMaxGrade(f64),
 }
@@ -181,23 +218,25 @@ impl KinematicsConfig {
             ("max-speed-mps", self.max_speed_mps),
             ("max-accel-mps2", self.max_accel_mps2),
             ("standstill-speed-mps", self.standstill_speed_mps),
-            ("grade.window-m", g.window_m),
-            ("grade.max-age-s", g.max_age_s),
-            ("grade.max-vertical-speed-mps", g.max_vertical_speed_mps),
-            (
-                "grade.altitude-jump-tolerance-m",
-                g.altitude_jump_tolerance_m,
-            ),
+            ("grade.grade-sigma", g.grade_sigma),
+            ("grade.grade-correlation-m", g.grade_correlation_m),
+            ("grade.gnss-bias-sigma-m", g.gnss_bias_sigma_m),
+            ("grade.gnss-bias-time-s", g.gnss_bias_time_s),
+            ("grade.baro-drift-m2-per-s", g.baro_drift_m2_per_s),
+            ("grade.relax-m", g.relax_m),
+            ("grade.gate-sigma", g.gate_sigma),
             ("grade.max-hdop", g.max_hdop),
             ("grade.max-vertical-accuracy-m", g.max_vertical_accuracy_m),
+            ("grade.settle-s", g.settle_s),
+            ("grade.uere-m", g.uere_m),
+            ("grade.barometer-sigma-m", g.barometer_sigma_m),
+            ("grade.terrain-sigma-m", g.terrain_sigma_m),
+            ("grade.gnss-sigma-m", g.gnss_sigma_m),
             ("grade.baro-max-age-s", g.baro_max_age_s),
         ] {
             if !(value.is_finite() && value > 0.0) {
                 return Err(KinematicsConfigError::NotPositive { name, value });
             }
-        }
-        if g.min_points < 2 {
-            return Err(KinematicsConfigError::TooFewPoints(g.min_points));
         }
         if !(g.max_grade > 0.0 && g.max_grade <= 1.0) {
             return Err(KinematicsConfigError::BadMaxGrade(g.max_grade));

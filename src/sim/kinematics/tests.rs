@@ -327,77 +327,99 @@ fn speed_from_positions_without_doppler() {
     assert_eq!(k.stats().speed_from_position, 0);
 }
 
+/// Settling time of GNSS altitude after the first fix (the default `settle_s`).
+const SETTLE_S: f64 = config::DEFAULT_SETTLE_S;
+
 #[test]
-fn constant_climb_gives_atan_of_grade() {
-    // 10 m/s on a 5 % climb: h = 100 + 0.05·x with x = 10·t. The window needs ≥ 50 m and
-    // ≥ 4 points, so steps 1–4 are flat and from step 5 (x = 50 m) α = atan(0.05).
+fn constant_climb_is_followed_after_settling() {
+    // 10 m/s on a 5 % climb: h = 100 + 0.05·x with x = 10·t. The first 30 s of altitude are
+    // not used (settling): those steps are flat and the grade unknown. After 2 km the grade is
+    // 5 %, and the last kilometre climbs 0.05 · 1000 = 50 m.
     let mut k = Kinematics::new(&KinematicsConfig::default());
-    for i in 0..30 {
+    let mut at_1km = None;
+    for i in 0..=300 {
         let t = f64::from(i);
         let o = k.push(&fix_alt(t, 10.0, 100.0 + 0.05 * 10.0 * t));
         assert!(o.rejection.is_none());
-        if let Some(s) = o.step {
-            let want = if i < 5 { 0.0 } else { 0.05f64.atan() };
-            close(s.road_angle_rad, want, 1e-12);
+        if let Some(s) = o.step
+            && t < SETTLE_S
+        {
+            assert_eq!(s.road_angle_rad, 0.0);
+            assert_eq!(k.current().grade_pct, None);
+        }
+        if i == 200 {
+            at_1km = k.current().altitude_estimate_m;
         }
     }
     let now = k.current();
-    close(now.grade_pct.unwrap(), 5.0, 1e-9);
+    close(now.grade_pct.unwrap(), 5.0, 0.2);
     assert_eq!(
         now.grade_source,
         Some(AltitudeSource::Gnss(Some(AltitudeDatum::MeanSeaLevel)))
     );
-    assert_eq!(now.altitude_m, Some(100.0 + 0.05 * 290.0));
-    assert_eq!(k.stats().graded_steps, 25);
+    assert_eq!(now.altitude_m, Some(100.0 + 0.05 * 3000.0));
+    close(
+        now.altitude_estimate_m.unwrap() - at_1km.unwrap(),
+        50.0,
+        2.0,
+    );
+    // Σ grade·distance: climb minus descent is the estimate's change from its first value
+    // (the altitude at t = 30 s, 115 m).
+    let st = k.stats();
+    close(
+        st.climb_m - st.descent_m,
+        now.altitude_estimate_m.unwrap() - 115.0,
+        1e-9,
+    );
+    assert!(st.graded_by.gnss_m > 2000.0);
+    assert_eq!(st.graded_by.main_source(), "gnss");
 }
 
 #[test]
 fn grade_clamps_at_the_limit() {
-    // A 40 % ramp (4 m per 10 m: within 0.25·10 + 5 m, so not a jump) clamps at 25 %.
+    // A 40 % ramp (terrain-like altitude every 10 m) clamps at 15 %.
     let mut k = Kinematics::new(&unfiltered());
     let mut last = None;
-    for i in 0..12 {
+    for i in 0..100 {
         let t = f64::from(i);
         last = k.push(&fix_alt(t, 10.0, 0.4 * 10.0 * t)).step;
     }
-    close(last.unwrap().road_angle_rad, 0.25f64.atan(), 1e-12);
+    close(last.unwrap().road_angle_rad, 0.15f64.atan(), 1e-12);
 }
 
 #[test]
-fn altitude_noise_is_averaged_and_spikes_rejected() {
-    // Flat road, altitude 100 ± 1 m alternating, 10 m per fix. Least squares over 6 points
-    // (x − x̄ = −25, −15, −5, 5, 15, 25; h − h̄ = ±1): slope = ±30/1750 = ±1.714 %,
-    // where a one-sample difference would say 2 m/10 m = 20 %.
+fn altitude_noise_makes_no_climb_and_spikes_are_rejected() {
+    // Flat road, altitude 100 ± 1 m alternating, 10 m per fix for 3 km: the estimate stays
+    // within a metre and climbs a few metres in all (one-sample differences would climb
+    // 2 m every other fix: 300 m).
     let mut k = Kinematics::new(&unfiltered());
-    for i in 0..12 {
+    for i in 0..300 {
         let h = 100.0 + if i % 2 == 0 { 1.0 } else { -1.0 };
         k.push(&fix_alt(f64::from(i), 10.0, h));
-        if i >= 5 {
-            close(k.current().grade_pct.unwrap().abs(), 3000.0 / 1750.0, 1e-9);
-        }
     }
-    // A spike of +40 m: rejected as a jump, the step still comes, grade from the window.
-    let before = k.current().grade_pct.unwrap();
-    let o = k.push(&fix_alt(12.0, 10.0, 140.0));
+    close(k.current().altitude_estimate_m.unwrap(), 100.0, 1.0);
+    assert!(k.stats().climb_m < 5.0, "{}", k.stats().climb_m);
+    // A spike of +80 m (σ 5.8 m at HDOP 0.9): rejected as a jump, the step still comes.
+    let o = k.push(&fix_alt(300.0, 10.0, 180.0));
     assert_eq!(
         o.rejection.map(|r| r.reason),
         Some(RejectReason::AltitudeJump)
     );
     assert!(o.step.is_some());
-    close(k.current().grade_pct.unwrap(), before, 1e-12);
     assert_eq!(k.stats().rejected.altitude_jump, 1);
     // Back to normal: used again.
-    assert!(k.push(&fix_alt(13.0, 10.0, 99.0)).rejection.is_none());
+    assert!(k.push(&fix_alt(301.0, 10.0, 99.0)).rejection.is_none());
 }
 
 #[test]
-fn barometer_is_preferred_over_gnss_altitude() {
-    // GNSS altitude says flat (100 m); the barometer says 5 % (h = 0.05·x, 10 m/s), inverted
-    // from the barometric formula: p = p₀·(1 − h/44330)^5.255. Two pressure samples per
-    // fix (mean used): still exactly a 5 % slope, shifted by 2.5 m of travel.
+fn barometer_is_fused_with_gnss_altitude() {
+    // GNSS altitude says flat (100 m, σ 5.8 m); the barometer (σ 1 m) says 5 % (h = 0.05·x,
+    // 10 m/s), inverted from the barometric formula: p = p₀·(1 − h/44330)^5.255. Two pressure
+    // samples per fix (mean used). Over 1 km the GNSS error model (20 m wander) absorbs the
+    // 50 m disagreement only partly, the precise barometer carries the grade: 4–5 %.
     let p_at = |x: f64| STANDARD_PRESSURE_PA * (1.0 - 0.05 * x / 44_330.0).powf(5.255);
     let mut k = Kinematics::new(&unfiltered());
-    for i in 0..20 {
+    for i in 0..100 {
         let t = f64::from(i);
         for dt in [-0.5, 0.0] {
             let o = k.push(&Sample::Pressure(PressureSample {
@@ -408,22 +430,17 @@ fn barometer_is_preferred_over_gnss_altitude() {
         }
         k.push(&fix_alt(t, 10.0, 100.0));
     }
-    close(k.current().grade_pct.unwrap(), 5.0, 1e-6);
-    assert_eq!(k.current().grade_source, Some(AltitudeSource::Barometer));
-    assert_eq!(k.stats().pressure_used, 40);
-    // Pressure stops: after 5 s it is stale and grade comes from GNSS (flat) once its window
-    // (a new source, so restarted) has filled: 6 points, 50 m.
-    for i in 20..40 {
-        k.push(&fix_alt(f64::from(i), 10.0, 100.0));
-    }
-    assert_eq!(k.current().grade_pct, Some(0.0));
+    let g = k.current().grade_pct.unwrap();
+    assert!((4.0..=5.2).contains(&g), "{g}");
     assert_eq!(
         k.current().grade_source,
         Some(AltitudeSource::Gnss(Some(AltitudeDatum::MeanSeaLevel)))
     );
+    assert!(k.stats().graded_by.barometer_m > 0.0 || k.stats().graded_by.gnss_m > 0.0);
+    assert_eq!(k.stats().pressure_used, 200);
     // Bad pressure is counted.
     let o = k.push(&Sample::Pressure(PressureSample {
-        time: at(50.0),
+        time: at(150.0),
         pressure_pa: 5_000.0,
     }));
     assert_eq!(
@@ -434,10 +451,10 @@ fn barometer_is_preferred_over_gnss_altitude() {
 
 #[test]
 fn datums_are_never_mixed() {
-    // Same place, MSL 100 m and ellipsoid 147 m alternating: each switch restarts the window,
-    // so no grade is ever estimated (differencing them would say 47 m per 10 m).
+    // Same place, MSL 100 m and ellipsoid 147 m alternating: each switch re-anchors the GNSS
+    // channel, so no climb is ever made of the 47 m (differencing them would say 47 m per 10 m).
     let mut k = Kinematics::new(&unfiltered());
-    for i in 0..20 {
+    for i in 0..200 {
         let (h, datum) = if i % 2 == 0 {
             (100.0, AltitudeDatum::MeanSeaLevel)
         } else {
@@ -452,35 +469,39 @@ fn datums_are_never_mixed() {
         }));
         assert!(o.rejection.is_none());
         if let Some(s) = o.step {
-            close(s.road_angle_rad, 0.0, 0.0);
+            assert!(s.road_angle_rad.abs() < 1e-3, "{}", s.road_angle_rad);
         }
     }
-    assert_eq!(k.stats().graded_steps, 0);
+    assert!(k.stats().climb_m < 1.0);
 }
 
 #[test]
 fn no_grade_when_standing_or_fix_poor() {
     // Standing (0.3 m/s < 0.5 m/s) while the altitude climbs 1 m/s: flat.
     let mut k = Kinematics::new(&unfiltered());
-    for i in 0..20 {
+    for i in 0..100 {
         let t = f64::from(i);
         let s = k.push(&fix_alt(t, 0.3, 100.0 + t)).step;
         assert!(s.is_none_or(|s| s.road_angle_rad == 0.0));
     }
     assert_eq!(k.current().grade_pct, None);
-    // Moving on a 5 % climb but HDOP 8 > 5: flat.
-    let mut k = Kinematics::new(&unfiltered());
-    for i in 0..20 {
-        let t = f64::from(i);
-        let o = k.push(&Sample::Fix(GpsFix {
-            time: at(t),
-            speed_mps: Some(10.0),
-            altitude_m: Some(0.5 * t),
-            altitude_datum: Some(AltitudeDatum::MeanSeaLevel),
-            hdop: Some(8.0),
-            ..GpsFix::default()
-        }));
-        assert!(o.step.is_none_or(|s| s.road_angle_rad == 0.0));
+    // Moving on a 5 % climb but HDOP 8 > 5, or 4 satellites: flat.
+    for (hdop, sats) in [(Some(8.0), None), (Some(1.0), Some(4))] {
+        let mut k = Kinematics::new(&unfiltered());
+        for i in 0..100 {
+            let t = f64::from(i);
+            let o = k.push(&Sample::Fix(GpsFix {
+                time: at(t),
+                speed_mps: Some(10.0),
+                altitude_m: Some(0.5 * t),
+                altitude_datum: Some(AltitudeDatum::MeanSeaLevel),
+                hdop,
+                satellites_used: sats,
+                ..GpsFix::default()
+            }));
+            assert!(o.step.is_none_or(|s| s.road_angle_rad == 0.0));
+        }
+        assert_eq!(k.stats().graded_by.main_source(), "none");
     }
     // 2D fix: flat; dead reckoning: speed used, no grade.
     let mut k = Kinematics::new(&unfiltered());
@@ -505,11 +526,59 @@ fn no_grade_when_standing_or_fix_poor() {
     let mut cfg = unfiltered();
     cfg.grade.enabled = false;
     let mut k = Kinematics::new(&cfg);
-    for i in 0..20 {
+    for i in 0..100 {
         let t = f64::from(i);
         let s = k.push(&fix_alt(t, 10.0, 0.5 * t)).step;
         assert!(s.is_none_or(|s| s.road_angle_rad == 0.0));
     }
+}
+
+#[test]
+fn an_untrusted_fix_restarts_the_settling() {
+    // Trusted from t = 0; at t = 50 one fix with 4 satellites: its altitude and the next 30 s
+    // of altitudes are not used, so the estimate (flat at 100 m) ignores the 200 m the
+    // receiver claims from t = 50 to 79, and follows from t = 80 on only through the gate
+    // (two outliers, then re-anchored: no climb).
+    let mut k = Kinematics::new(&unfiltered());
+    for i in 0..150 {
+        let t = f64::from(i);
+        let h = if (50..80).contains(&i) { 300.0 } else { 100.0 };
+        k.push(&Sample::Fix(GpsFix {
+            time: at(t),
+            speed_mps: Some(10.0),
+            altitude_m: Some(h),
+            altitude_datum: Some(AltitudeDatum::MeanSeaLevel),
+            quality: Some(FixQuality::Fix3d),
+            satellites_used: Some(if i == 50 { 4 } else { 8 }),
+            hdop: Some(0.9),
+            ..GpsFix::default()
+        }));
+    }
+    close(k.current().altitude_estimate_m.unwrap(), 100.0, 0.5);
+    assert_eq!(k.stats().rejected.altitude_jump, 0);
+}
+
+#[test]
+fn fixes_without_altitude_keep_the_grade() {
+    // 5 % climb with an altitude on one fix in four (the Z205's GGA rate): every step after
+    // settling carries the grade, not only those with an altitude.
+    let mut k = Kinematics::new(&unfiltered());
+    let mut graded_late = 0;
+    for i in 0..400 {
+        let t = f64::from(i);
+        let f = if i % 4 == 0 {
+            fix_alt(t, 10.0, 0.05 * 10.0 * t)
+        } else {
+            fix(t, Some(10.0))
+        };
+        if let Some(s) = k.push(&f).step
+            && i >= 200
+        {
+            close(s.road_angle_rad.tan(), 0.05, 0.004);
+            graded_late += 1;
+        }
+    }
+    assert_eq!(graded_late, 200);
 }
 
 #[test]
