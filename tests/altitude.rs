@@ -89,8 +89,8 @@ fn ten_metre_noise_stays_near_the_target() {
 #[test]
 fn a_cold_start_invents_no_descent() {
     // Issue 11: altitude from −700 m (4 satellites, HDOP 24) converging over ≈ 100 s, then
-    // ±50 m of wander, on a flat 12 km UDDS. Measured: net −19 m (the receiver's wander from
-    // 100 s to the end is −26 m), where the 50 m window integrated −330 m on the real drive.
+    // ±50 m of wander, on a flat 12 km UDDS. Measured: net +0 m here, −19 m with the noise seed
+    // of `examples/altitude_figures.rs`; the 50 m window integrated −330 m on the real drive.
     let vehicles = shipped_vehicles();
     let c = shipped_cycle("udds");
     let (s, _) = run(

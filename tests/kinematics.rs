@@ -392,10 +392,9 @@ fn hill_grade_reproduced() {
 #[test]
 fn constant_climb_through_the_stream() {
     // HWFET up a steady 5 %: after the first 30 s (GNSS altitude settling) and 2 km (the
-    // filter converging) every step faster than 5 m/s has a grade of 5 % within 0.5 points
-    // (measured: 4.6 % worst, in the final deceleration; crawling, time runs with little
-    // distance and the receiver-wander model, a process in time, takes a larger share: 4.4 %
-    // in the final stop), and the climb
+    // filter converging) every step up to the final stop has a grade of 5 % within 0.4 points
+    // (in the last 300 m, braking to a stop, time runs with little distance and the
+    // receiver-wander model, a process in time, takes a larger share: 4.4–4.6 %), and the climb
     // over the drive is 0.05 × distance within 3 % (16.5 km → 824 m).
     let c = shipped_cycle("hwfet");
     let opts = StreamOptions {
@@ -404,14 +403,15 @@ fn constant_climb_through_the_stream() {
     };
     let cfg = KinematicsConfig::default();
     let steps = run(&cfg, &fixes(&c, &opts));
+    let total: f64 = steps.iter().map(|s| s.distance_m).sum();
     let mut x = 0.0;
     let mut climb = 0.0;
     for s in &steps {
         x += s.distance_m;
         climb += s.road_angle_rad.tan() * s.distance_m;
-        if x > 2000.0 && s.speed_mps > 5.0 {
+        if x > 2000.0 && x < total - 300.0 {
             assert!(
-                (s.road_angle_rad.tan() - 0.05).abs() < 0.005,
+                (s.road_angle_rad.tan() - 0.05).abs() < 0.004,
                 "{x} m: {s:?}"
             );
         }

@@ -121,6 +121,10 @@ pub struct GradeStep {
 /// re-solution, a barometer recalibration, convergence): re-anchor instead of locking out.
 pub const OUTLIERS_BEFORE_REANCHOR: u32 = 3;
 
+/// Smallest difference from the prediction that can be an outlier, m (the old grade window's
+/// jump tolerance).
+const MIN_OUTLIER_M: f64 = 5.0;
+
 const H: usize = 0;
 const G: usize = 1;
 const B_GNSS: usize = 2;
@@ -146,6 +150,8 @@ pub struct AltitudeEstimator {
     /// same channel re-anchors it, since their levels differ.
     anchored: [Option<AltitudeSource>; N],
     outliers: [u32; N],
+    /// Innovation of the latest outlier per channel (the level a re-anchor would move to).
+    outlier_level: [Option<f64>; N],
     /// Level offset of each channel, fixed at (re-)anchoring: a datum or a receiver's jump to
     /// another solution is a constant, unlike the wander the bias state models.
     offset: [f64; N],
@@ -178,8 +184,16 @@ const WHITE_NOISE_SAMPLES: f64 = 30.0;
 const WHITE_NOISE_FLOOR_M: f64 = 0.3;
 
 impl WhiteNoise {
-    /// Learns from sample `z` at `x`; returns the σ to use, `prior_m` until learnt.
-    fn push(&mut self, x: f64, z: f64, prior_m: f64) -> f64 {
+    /// The learnt σ, once learnt.
+    fn sigma_m(&self) -> Option<f64> {
+        (self.samples >= 5)
+            .then_some(self.var_m2)
+            .flatten()
+            .map(|v| v.sqrt().max(WHITE_NOISE_FLOOR_M))
+    }
+
+    /// Learns from a sample `z` at `x` that was used.
+    fn push(&mut self, x: f64, z: f64) {
         if let [Some((x0, z0)), Some((x1, z1))] = self.last {
             let (d1, d2) = (x1 - x0, x - x1);
             if d1 >= 1.0 && d2 >= 1.0 {
@@ -187,7 +201,7 @@ impl WhiteNoise {
                 let resid = z - z1 - (z1 - z0) * r;
                 let norm = 1.0 + (1.0 + r).powi(2) + r * r;
                 // A spike must not blow the estimate up: cap at (4σ)² of the current value.
-                let cur = self.var_m2.unwrap_or(prior_m * prior_m);
+                let cur = self.var_m2.unwrap_or(resid * resid / norm);
                 let v = (resid * resid / norm).min(16.0 * cur.max(1.0));
                 self.samples += 1;
                 let w = 1.0 / f64::from(self.samples).min(WHITE_NOISE_SAMPLES);
@@ -195,11 +209,6 @@ impl WhiteNoise {
             }
         }
         self.last = [self.last[1], Some((x, z))];
-        if self.samples < 5 {
-            return prior_m;
-        }
-        self.var_m2
-            .map_or(prior_m, |v| v.sqrt().max(WHITE_NOISE_FLOOR_M))
     }
 }
 
@@ -212,6 +221,7 @@ impl AltitudeEstimator {
             p: [[0.0; N]; N],
             anchored: [None; N],
             outliers: [0; N],
+            outlier_level: [None; N],
             offset: [0.0; N],
             h_out: 0.0,
             x_m: 0.0,
@@ -320,8 +330,9 @@ impl AltitudeEstimator {
             return ObsOutcome::Invalid;
         }
         let ch = o.source.channel();
-        let sigma_m = if ch == Some(B_GNSS) {
-            self.white.push(self.x_m, o.altitude_m, o.sigma_m)
+        let gnss = ch == Some(B_GNSS);
+        let sigma_m = if gnss {
+            self.white.sigma_m().unwrap_or(o.sigma_m)
         } else {
             o.sigma_m
         };
@@ -340,6 +351,9 @@ impl AltitudeEstimator {
             }
             self.h_out = o.altitude_m;
             self.source = Some(o.source);
+            if gnss {
+                self.white.push(self.x_m, o.altitude_m);
+            }
             return ObsOutcome::Anchored;
         };
         if let Some(b) = ch
@@ -349,6 +363,10 @@ impl AltitudeEstimator {
             self.anchored[b] = Some(o.source);
             self.outliers[b] = 0;
             self.source = Some(o.source);
+            if gnss {
+                self.white = WhiteNoise::default();
+                self.white.push(self.x_m, o.altitude_m);
+            }
             return ObsOutcome::Anchored;
         }
         let mut hv = [0.0; N];
@@ -360,12 +378,24 @@ impl AltitudeEstimator {
         let ph = mat_vec(&self.p, &hv);
         let var = dot(&hv, &ph) + r;
         let slot = ch.unwrap_or(H);
-        if y * y > self.cfg.gate_sigma.powi(2) * var {
-            self.outliers[slot] += 1;
+        // A difference below `MIN_OUTLIER_M` is never an outlier: a noiseless altitude over a
+        // sudden change of grade (a crest) must not be dropped because the filter is certain.
+        if y.abs() > (self.cfg.gate_sigma * var.sqrt()).max(MIN_OUTLIER_M) {
+            // Outliers re-anchor only when they agree with each other (a level that moved for
+            // good), never alternating garbage.
+            let agree = self.outlier_level[slot]
+                .is_some_and(|l| (y - l).abs() <= (self.cfg.gate_sigma * var.sqrt()).max(10.0));
+            self.outliers[slot] = if agree { self.outliers[slot] + 1 } else { 1 };
+            self.outlier_level[slot] = Some(y);
             if self.outliers[slot] < OUTLIERS_BEFORE_REANCHOR {
                 return ObsOutcome::Outlier;
             }
             self.outliers[slot] = 0;
+            self.outlier_level[slot] = None;
+            if gnss {
+                self.white = WhiteNoise::default();
+                self.white.push(self.x_m, o.altitude_m);
+            }
             if let Some(b) = ch {
                 self.offset[b] += y;
             } else {
@@ -383,6 +413,10 @@ impl AltitudeEstimator {
             return ObsOutcome::Anchored;
         }
         self.outliers[slot] = 0;
+        self.outlier_level[slot] = None;
+        if gnss {
+            self.white.push(self.x_m, o.altitude_m);
+        }
         for i in 0..N {
             s[i] += ph[i] / var * y;
         }
