@@ -55,7 +55,7 @@ fn worst_against_noiseless(receiver: Receiver) -> (f64, String) {
 #[test]
 fn noise_and_drift_cost_no_energy() {
     // Measured worst cases (docs/kinematics.md): σ 3 m + drift +4.7 %, with 40 m spikes
-    // −4.4 %, smoothed and quantised to 1 m +4.9 %, σ 1 m +0.7 %, σ 5 m +2.2 %.
+    // +4.6 %, smoothed and quantised to 1 m +4.9 %, σ 1 m +0.6 %, σ 5 m +2.2 %.
     for r in [
         Receiver::Drift {
             sigma_m: 3.0,
@@ -79,7 +79,7 @@ fn noise_and_drift_cost_no_energy() {
 
 #[test]
 fn ten_metre_noise_stays_near_the_target() {
-    // σ 10 m independent on every fix: +5.2 % worst (HWFET), the one case over the 5 % target;
+    // σ 10 m independent on every fix: +5.4 % worst (HWFET), the one case over the 5 % target;
     // bounded here at 6 % so a regression shows.
     let (w, at) = worst_against_noiseless(Receiver::White { sigma_m: 10.0 });
     println!("σ 10 m: worst {:+.1} % ({at})", 100.0 * w);
