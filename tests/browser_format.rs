@@ -46,6 +46,8 @@ fn a_position_with_every_field() {
             hdop: None,
             horizontal_accuracy_m: Some(4.8),
             vertical_accuracy_m: Some(3.5),
+            vdop: None,
+            terrain_elevation_m: None,
         })]
     );
     assert_eq!(d.stats().sources[0].format, Some(Format::BrowserPage));

@@ -97,6 +97,8 @@ pub(crate) fn decode_position(v: &Value, ctx: &mut Ctx<'_>, out: &mut Vec<Sample
         hdop: None,
         horizontal_accuracy_m: positive(check_finite(c.accuracy).ok().flatten()),
         vertical_accuracy_m: positive(check_finite(c.altitude_accuracy).ok().flatten()),
+        vdop: None,
+        terrain_elevation_m: None,
     }));
 }
 
