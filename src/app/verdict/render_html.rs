@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 
 use super::charts::{energy_svg, soc_svg};
 use super::judge::{BandRow, DayClass, Report, VehicleVerdict};
-use super::render_md::{context, kwh, money, opt1, pct, place};
+use super::render_md::{context, energy_line, kwh, money, opt1, pct, place};
 
 const STYLE: &str = "body{font-family:system-ui,sans-serif;margin:2em auto;max-width:1000px;color:#222;padding:0 1em}\
 h1{font-size:1.6em}h2{margin-top:2em;border-bottom:1px solid #ccc}\
@@ -83,16 +83,8 @@ fn vehicle(out: &mut String, v: &VehicleVerdict, anchor: usize) -> anyhow::Resul
     );
     let _ = writeln!(
         out,
-        "<p class=\"note\">{:.0} km, {} kWh at the battery ({} Wh/km), {} kWh at the wall ({} home, {} public); lowest SOC {}; reference {:.0} Wh/km at 110 km/h; {:.1} kWh usable; <code>{}</code></p>",
-        v.distance_km,
-        kwh(v.energy_battery_wh),
-        opt1(v.consumption_wh_per_km),
-        kwh(v.energy_wall_wh),
-        kwh(v.energy_home_wall_wh),
-        kwh(v.energy_public_wall_wh),
-        pct(v.soc_min),
-        v.reference_wh_per_km_110,
-        v.battery_kwh,
+        "<p class=\"note\">{} kWh usable; <code>{}</code></p>",
+        energy_line(v),
         esc(&v.file)
     );
     out.push_str(&soc_svg(v)?);

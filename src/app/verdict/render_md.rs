@@ -92,11 +92,12 @@ fn band_table(out: &mut String, rows: &[BandRow]) {
     }
 }
 
-fn vehicle(out: &mut String, v: &VehicleVerdict) {
-    let _ = writeln!(out, "\n## {}\n\n**{}**\n", v.name, v.verdict);
-    let _ = writeln!(
-        out,
-        "{:.0} km, {} kWh at the battery ({} Wh/km), {} kWh at the wall ({} home, {} public); lowest SOC {}; reference {:.0} Wh/km at 110 km/h; {:.1} kWh battery (`{}`).\n",
+/// The figures sentence every renderer opens a vehicle with, up to the usable capacity
+/// (numbers only, so it needs no escaping).
+#[must_use]
+pub fn energy_line(v: &VehicleVerdict) -> String {
+    format!(
+        "{:.0} km, {} kWh at the battery ({} Wh/km), {} kWh at the wall ({} home, {} public); lowest SOC {}; reference {:.0} Wh/km at 110 km/h; {:.1}",
         v.distance_km,
         kwh(v.energy_battery_wh),
         opt1(v.consumption_wh_per_km),
@@ -106,8 +107,12 @@ fn vehicle(out: &mut String, v: &VehicleVerdict) {
         pct(v.soc_min),
         v.reference_wh_per_km_110,
         v.battery_kwh,
-        v.file
-    );
+    )
+}
+
+fn vehicle(out: &mut String, v: &VehicleVerdict) {
+    let _ = writeln!(out, "\n## {}\n\n**{}**\n", v.name, v.verdict);
+    let _ = writeln!(out, "{} kWh battery (`{}`).\n", energy_line(v), v.file);
     out.push_str(
         "| day | km | kWh battery | kWh wall | min SOC | public stops | min added | cost | |\n|---|---:|---:|---:|---:|---:|---:|---:|---|\n",
     );
