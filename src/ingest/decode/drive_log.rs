@@ -28,8 +28,8 @@ use crate::sim::sample::{ClimateSample, FixQuality, GpsFix, Sample};
 use crate::sim::thermal::cabin::DEFAULT_SET_POINT_C;
 use crate::sim::time::Timestamp;
 
-/// Column positions of one drive log (from its header).
-#[derive(Clone, Debug, Default, PartialEq, Eq)]
+/// Column positions of one drive log (from its header), and the reader of its rows.
+#[derive(Debug, Default)]
 pub struct DriveLogState {
     time_s: usize,
     speed_kmh: usize,
@@ -41,6 +41,7 @@ pub struct DriveLogState {
     aircon_power_kw: Option<usize>,
     /// Data rows seen since the header (for messages).
     rows: u64,
+    reader: RowReader,
 }
 
 /// Physical bounds of the optional columns: a value outside is a logger fault, not data.
@@ -53,41 +54,47 @@ const SPEED_RANGE_KMH: std::ops::RangeInclusive<f64> = 0.0..=500.0;
 /// ±10¹⁰ s (317 years): relative times and epoch seconds both fit.
 const TIME_LIMIT_S: f64 = 1e10;
 
-thread_local! {
-    /// One row reader per thread, refilled for each line: building a CSV reader (its state
-    /// machine) costs more than the row it reads, which made decoding a drive log mostly
-    /// reader construction.
-    static ROW_READER: std::cell::RefCell<csv::Reader<std::io::Cursor<Vec<u8>>>> =
-        std::cell::RefCell::new(
+/// A CSV reader refilled for each line, kept with its source's columns: building a reader
+/// (its state machine) costs more than the row it reads, which made decoding a drive log
+/// mostly reader construction.
+#[derive(Debug)]
+struct RowReader(csv::Reader<std::io::Cursor<Vec<u8>>>);
+
+impl Default for RowReader {
+    fn default() -> Self {
+        RowReader(
             csv::ReaderBuilder::new()
                 .has_headers(false)
                 .trim(csv::Trim::All)
                 .flexible(true)
                 .from_reader(std::io::Cursor::new(Vec::new())),
-        );
+        )
+    }
 }
 
-/// The first record of `line` (`None`: no record, or not CSV).
-fn cells(line: &[u8]) -> Option<csv::StringRecord> {
-    ROW_READER.with_borrow_mut(|r| {
-        let buf = r.get_mut().get_mut();
+impl RowReader {
+    /// The first record of `line` (`None`: no record, or not CSV).
+    fn cells(&mut self, line: &[u8]) -> Option<csv::StringRecord> {
+        let buf = self.0.get_mut().get_mut();
         buf.clear();
         buf.extend_from_slice(line);
         // Back to the start: clears the reader's buffer, parser and end-of-input state
         // (`seek_raw`: `seek` skips all that when the position is already 0, as after an
         // empty line).
-        r.seek_raw(std::io::SeekFrom::Start(0), csv::Position::new())
+        self.0
+            .seek_raw(std::io::SeekFrom::Start(0), csv::Position::new())
             .ok()?;
         let mut rec = csv::StringRecord::new();
-        r.read_record(&mut rec).ok()?.then_some(rec)
-    })
+        self.0.read_record(&mut rec).ok()?.then_some(rec)
+    }
 }
 
 impl DriveLogState {
     /// The columns of a header line, if it is a drive log header.
     #[must_use]
     pub fn from_header(line: &[u8]) -> Option<Self> {
-        let rec = cells(line)?;
+        let mut reader = RowReader::default();
+        let rec = reader.cells(line)?;
         let find = |name: &str| rec.iter().position(|c| c == name);
         Some(DriveLogState {
             time_s: find("time_s")?,
@@ -99,6 +106,7 @@ impl DriveLogState {
             heating_power_kw: find("heating_power_kw"),
             aircon_power_kw: find("aircon_power_kw"),
             rows: 0,
+            reader,
         })
     }
 
@@ -141,7 +149,7 @@ pub(crate) fn decode_line(
     };
     cols.rows += 1;
     let row = cols.rows;
-    let Some(rec) = cells(payload) else {
+    let Some(rec) = cols.reader.cells(payload) else {
         ctx.reject(
             RejectReason::Malformed,
             format_args!("drive log row {row}: not CSV: {}", Excerpt(payload)),
@@ -323,15 +331,16 @@ mod tests {
             b" 13 ",
             b"14,15,16",
         ];
+        let mut reader = RowReader::default();
         for line in lines {
             assert_eq!(
-                cells(line),
+                reader.cells(line),
                 fresh(line),
                 "{}",
                 String::from_utf8_lossy(line)
             );
         }
-        assert_eq!(cells(b"6,7").unwrap().len(), 2);
+        assert_eq!(reader.cells(b"6,7").unwrap().len(), 2);
     }
 
     #[test]
