@@ -16,6 +16,7 @@ pub mod charges;
 pub mod charts;
 pub mod history;
 pub mod judge;
+pub mod recording;
 pub mod reference;
 pub mod render_html;
 pub mod render_json;
@@ -38,8 +39,9 @@ use crate::ingest::decode::DecodeOptions;
 use crate::sim::charger::{ChargerKind, ChargerSpec};
 use crate::sim::engine::{EngineConfig, HistoryConfig};
 
-use history::{History, SAME_PLACE_M};
+use history::History;
 use judge::{HomeInfo, PETROL_KG_CO2_PER_L, Pricing, Report, vehicle_verdict};
+use recording::SAME_PLACE_M;
 use schedule::Schedule;
 use simulate::{EnRoute, SimPlan, simulate};
 use tariff::Tariff;

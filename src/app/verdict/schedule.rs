@@ -50,7 +50,7 @@ use crate::sim::sample::Sample;
 use crate::sim::time::Timestamp;
 
 use super::Place;
-use super::history::{Recording, SAME_PLACE_M};
+use super::recording::{Recording, SAME_PLACE_M};
 use super::tz::{LocalOffset, clock_label, date_label};
 
 /// The file as written.
