@@ -32,7 +32,7 @@ mod streams;
 
 use std::path::{Path, PathBuf};
 
-use altitude_noise::{Receiver, fixes, hills_grade, hills_m, run, with_road};
+use altitude_noise::{Receiver, fixes, run, with_road};
 use anyhow::Context;
 use evshadow::app::cycles::{CYCLE_PAYLOAD_KG, run_cycle};
 use evshadow::app::pipeline::Pipeline;
@@ -42,7 +42,7 @@ use evshadow::ingest::source::file::open_input;
 use evshadow::sim::engine::{Engine, RunSummary};
 use evshadow::sim::kinematics::KinematicsConfig;
 use fleet::{engine_config, setups_without_aux, shipped_vehicles, short_name};
-use nmea_stream::shipped_cycle;
+use nmea_stream::{hills_grade, hills_m, shipped_cycle};
 
 const CYCLES: [&str; 5] = ["wltc_class3b", "nedc", "udds", "hwfet", "us06"];
 

@@ -8,9 +8,8 @@ use std::path::PathBuf;
 use rayon::prelude::*;
 
 use crate::ingest::decode::DecodeOptions;
-use crate::sim::charger;
 
-use super::recording::{Recording, SAME_PLACE_M, decode};
+use super::recording::{Recording, add_place, decode, same_place};
 use super::schedule::Schedule;
 use super::tz::LocalOffset;
 
@@ -59,13 +58,7 @@ pub fn load(
         }
         h.recordings.extend(arranged.recordings);
         for p in arranged.homes {
-            if !h
-                .homes
-                .iter()
-                .any(|q| charger::distance_m(p.0, p.1, q.0, q.1) <= SAME_PLACE_M)
-            {
-                h.homes.push(p);
-            }
+            add_place(&mut h.homes, p);
         }
     }
     let mut ok = Vec::new();
@@ -114,8 +107,8 @@ impl History {
     }
 
     /// Where the car spends the night: the start of each day's first recording and the end of
-    /// each day's last one, grouped within [`SAME_PLACE_M`]; the most frequent place wins (the
-    /// earliest on a tie). `None` without positions.
+    /// each day's last one, grouped within [`SAME_PLACE_M`](super::recording::SAME_PLACE_M);
+    /// the most frequent place wins (the earliest on a tie). `None` without positions.
     #[must_use]
     pub fn overnight_place(&self, tz: LocalOffset) -> Option<(f64, f64)> {
         let mut places = Vec::new();
@@ -133,12 +126,7 @@ impl History {
                 places.push(p);
             }
         }
-        let count = |p: (f64, f64)| {
-            places
-                .iter()
-                .filter(|q| charger::distance_m(p.0, p.1, q.0, q.1) <= SAME_PLACE_M)
-                .count()
-        };
+        let count = |p: (f64, f64)| places.iter().filter(|&&q| same_place(p, q)).count();
         let mut best: Option<((f64, f64), usize)> = None;
         for &p in &places {
             let n = count(p);

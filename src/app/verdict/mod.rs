@@ -177,11 +177,7 @@ pub fn build(args: &ReportOptions) -> anyhow::Result<ReportRun> {
         .iter()
         .map(|p| Schedule::read(p))
         .collect::<anyhow::Result<Vec<_>>>()?;
-    let paths = if recording_args.is_empty() {
-        Vec::new()
-    } else {
-        collect_recordings(&recording_args)?
-    };
+    let paths = collect_recordings(&recording_args)?;
     let decode = DecodeOptions {
         accept_bad_checksum_rmc: args.accept_bad_checksum,
     };

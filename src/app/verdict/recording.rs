@@ -6,11 +6,25 @@ use std::path::{Path, PathBuf};
 
 use crate::ingest::decode::{DecodeOptions, Decoders};
 use crate::ingest::source::file::open_input;
+use crate::sim::charger;
 use crate::sim::sample::Sample;
 use crate::sim::time::Timestamp;
 
 /// Places closer than this are one place (m): a car park, and GPS error.
 pub const SAME_PLACE_M: f64 = 200.0;
+
+/// Two positions (lat, lon) within [`SAME_PLACE_M`] of each other.
+#[must_use]
+pub fn same_place(a: (f64, f64), b: (f64, f64)) -> bool {
+    charger::distance_m(a.0, a.1, b.0, b.1) <= SAME_PLACE_M
+}
+
+/// Adds `p` to `places` unless one of them is already the same place.
+pub fn add_place(places: &mut Vec<(f64, f64)>, p: (f64, f64)) {
+    if !places.iter().any(|&q| same_place(q, p)) {
+        places.push(p);
+    }
+}
 
 /// 1980-01-06T00:00:00Z, the start of GPS time: no GNSS fix with a date is older.
 const GPS_EPOCH: Timestamp = Timestamp(315_964_800_000_000);

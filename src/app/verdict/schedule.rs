@@ -45,12 +45,11 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 
 use crate::ingest::decode::iso::parse_iso8601;
-use crate::sim::charger;
 use crate::sim::sample::Sample;
 use crate::sim::time::Timestamp;
 
 use super::Place;
-use super::recording::{Recording, SAME_PLACE_M};
+use super::recording::{Recording, add_place};
 use super::tz::{LocalOffset, clock_label, date_label};
 
 /// The file as written.
@@ -106,7 +105,8 @@ pub struct Schedule {
 #[derive(Clone, Debug, Default)]
 pub struct Arranged {
     pub recordings: Vec<Recording>,
-    /// Home places (lat, lon), in order of first use, each once (within [`SAME_PLACE_M`]).
+    /// Home places (lat, lon), in order of first use, each once (within
+    /// [`SAME_PLACE_M`](super::recording::SAME_PLACE_M)).
     pub homes: Vec<(f64, f64)>,
 }
 
@@ -351,12 +351,8 @@ fn span_text(r: &Recording, d: &Drive) -> String {
 }
 
 fn push_home(homes: &mut Vec<(f64, f64)>, p: Option<(f64, f64)>) {
-    let Some(p) = p else { return };
-    if !homes
-        .iter()
-        .any(|h| charger::distance_m(h.0, h.1, p.0, p.1) <= SAME_PLACE_M)
-    {
-        homes.push(p);
+    if let Some(p) = p {
+        add_place(homes, p);
     }
 }
 

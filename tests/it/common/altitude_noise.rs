@@ -181,27 +181,3 @@ pub fn with_road(cycle: &DriveCycle, grade_at: &dyn Fn(f64) -> f64) -> DriveCycl
     evshadow::app::cycles::parse_cycle_csv(&format!("{}+road", cycle.name), &csv)
         .expect("cycle with road parses")
 }
-
-/// Up and down: +6 % for 500 m, −6 % for 500 m, repeated (the hills of `tests/it/stream_cycles.rs`).
-#[allow(dead_code, reason = "only examples/altitude_figures.rs uses it")]
-pub fn hills_m(base_m: f64) -> impl Fn(f64) -> f64 {
-    move |x: f64| {
-        let r = x.rem_euclid(1000.0);
-        base_m
-            + if r < 500.0 {
-                0.06 * r
-            } else {
-                0.06 * (1000.0 - r)
-            }
-    }
-}
-
-#[must_use]
-#[allow(dead_code, reason = "only examples/altitude_figures.rs uses it")]
-pub fn hills_grade(x: f64) -> f64 {
-    if x.rem_euclid(1000.0) < 500.0 {
-        0.06
-    } else {
-        -0.06
-    }
-}

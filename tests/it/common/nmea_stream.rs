@@ -311,6 +311,34 @@ pub fn constant_grade(base_m: f64, grade: f64) -> AltitudeProfile {
 pub const HILL_GRADE_PCT: f64 = 6.0;
 pub const HILL_RUN_M: f64 = 500.0;
 
+/// Whether `x` (m along the road) lies on an ascent of the hills.
+fn on_hill_ascent(x: f64) -> bool {
+    x.rem_euclid(2.0 * HILL_RUN_M) < HILL_RUN_M
+}
+
+/// The hills' road altitude at `x` m, from `base_m`.
+#[allow(dead_code, reason = "only examples/altitude_figures.rs uses it")]
+pub fn hills_m(base_m: f64) -> impl Fn(f64) -> f64 {
+    let g = HILL_GRADE_PCT / 100.0;
+    move |x: f64| {
+        let r = x.rem_euclid(2.0 * HILL_RUN_M);
+        base_m
+            + if r < HILL_RUN_M {
+                g * r
+            } else {
+                g * (2.0 * HILL_RUN_M - r)
+            }
+    }
+}
+
+/// The hills' grade (fraction) at `x` m.
+#[must_use]
+#[allow(dead_code, reason = "only examples/altitude_figures.rs uses it")]
+pub fn hills_grade(x: f64) -> f64 {
+    let g = HILL_GRADE_PCT / 100.0;
+    if on_hill_ascent(x) { g } else { -g }
+}
+
 /// The cycle with the hills as its grade column (by travelled distance), written as the CSV a
 /// user would give (`time_s,speed_kmh,grade_pct`) and parsed by the same parser.
 #[must_use]
@@ -319,8 +347,11 @@ pub fn with_hills(c: &DriveCycle) -> DriveCycle {
     let dist = cumulative_distance_m(c);
     let mut csv = String::from("time_s,speed_kmh,grade_pct\n");
     for (i, d) in dist.iter().enumerate() {
-        let up = d.rem_euclid(2.0 * HILL_RUN_M) < HILL_RUN_M;
-        let g = if up { HILL_GRADE_PCT } else { -HILL_GRADE_PCT };
+        let g = if on_hill_ascent(*d) {
+            HILL_GRADE_PCT
+        } else {
+            -HILL_GRADE_PCT
+        };
         let _ = writeln!(csv, "{},{:.6},{g}", c.time_s[i], c.speed_mps[i] * 3.6);
     }
     evshadow::app::cycles::parse_cycle_csv(&format!("{}+hills", c.name), &csv)
